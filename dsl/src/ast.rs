@@ -1,0 +1,163 @@
+//! The syntax tree: what the file says, with a span on every node, before any name is resolved.
+
+use crate::source::Span;
+
+/// A name as written, with where it was written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Name {
+    pub text: String,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Architecture {
+    pub name: Name,
+    pub robots: Vec<Name>,
+    pub lets: Vec<Let>,
+    pub learners: Vec<LearnerBlock>,
+    pub behaviors: Vec<Behavior>,
+    pub wirings: Vec<Wiring>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Let {
+    pub name: Name,
+    pub value: Expr,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct LearnerBlock {
+    pub span: Span,
+    pub settings: Vec<Setting>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setting {
+    pub name: Name,
+    pub value: Value,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Number { value: f64, text: String, span: Span },
+    Word(Name),
+    Call { function: Name, arguments: Vec<Argument>, span: Span },
+}
+
+impl Value {
+    pub fn span(&self) -> Span {
+        match self {
+            Value::Number { span, .. } | Value::Call { span, .. } => *span,
+            Value::Word(name) => name.span,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Argument {
+    pub name: Option<Name>,
+    pub value: Value,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Behavior {
+    pub name: Name,
+    pub items: Vec<BehaviorItem>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum BehaviorItem {
+    Applicable { span: Span, condition: Expr },
+    History { span: Span, value: Number },
+    StallLimit { span: Span, value: Number },
+    Reward { span: Span, cases: Vec<RewardCase> },
+    PolicyRandom { span: Span },
+    PolicyRules { span: Span, rules: Vec<PolicyRule> },
+    Learner(LearnerBlock),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Number {
+    pub value: f64,
+    pub text: String,
+    pub span: Span,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct RewardCase {
+    pub span: Span,
+    pub reward: Number,
+    pub condition: Condition,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolicyRule {
+    pub span: Span,
+    pub action: Name,
+    pub condition: Condition,
+}
+
+/// `if EXPR` or `otherwise`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Condition {
+    If(Expr),
+    Otherwise(Span),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Wiring {
+    Subsumption { span: Span, chains: Vec<Vec<Name>> },
+    Fsm { span: Span, starts: Vec<Name>, blocks: Vec<FromBlock> },
+}
+
+impl Wiring {
+    pub fn span(&self) -> Span {
+        match self {
+            Wiring::Subsumption { span, .. } | Wiring::Fsm { span, .. } => *span,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct FromBlock {
+    /// The state the rules apply in; `any` means every state.
+    pub state: Name,
+    pub rules: Vec<Rule>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rule {
+    pub span: Span,
+    pub guard: Expr,
+    pub target: Name,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reducer {
+    Any,
+    All,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Expr {
+    /// A dotted name: `bump`, `front_near`, `prev.stuck`, `sonar.front.near`, `expired`.
+    Path { segments: Vec<Name>, span: Span },
+    Reduce { reducer: Reducer, path: Vec<Name>, span: Span },
+    ActionIs { actions: Vec<Name>, span: Span },
+    Not { operand: Box<Expr>, span: Span },
+    And { operands: Vec<Expr>, span: Span },
+    Or { operands: Vec<Expr>, span: Span },
+}
+
+impl Expr {
+    pub fn span(&self) -> Span {
+        match self {
+            Expr::Path { span, .. }
+            | Expr::Reduce { span, .. }
+            | Expr::ActionIs { span, .. }
+            | Expr::Not { span, .. }
+            | Expr::And { span, .. }
+            | Expr::Or { span, .. } => *span,
+        }
+    }
+}

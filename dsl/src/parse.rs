@@ -1,0 +1,365 @@
+//! Stage 1: text to syntax tree. The only module that touches pest.
+
+use crate::ast::*;
+use crate::diagnostic::{Code, Diagnostic};
+use crate::source::Span;
+use pest::error::{ErrorVariant, InputLocation};
+use pest::iterators::Pair;
+use pest::Parser;
+
+#[derive(pest_derive::Parser)]
+#[grammar = "grammar.pest"]
+struct ArchitectureParser;
+
+/// The deepest parenthesis nesting accepted. Deeper input is refused before pest sees it, so
+/// that no input can exhaust the stack of the recursive-descent parser or of lowering.
+pub const MAX_NESTING: usize = 64;
+
+/// Parses one architecture file. On failure the single syntax error is returned; pest stops at
+/// the first one, and later stages gather every other kind of error.
+pub fn parse(text: &str) -> Result<Architecture, Diagnostic> {
+    if let Some(diagnostic) = check_not_empty(text).or_else(|| check_nesting(text)) {
+        return Err(diagnostic);
+    }
+    let mut pairs = ArchitectureParser::parse(Rule::file, text).map_err(syntax_error)?;
+    let file = pairs.next().expect("the file rule always yields one pair");
+    let architecture = file.into_inner().next().expect("a file holds one architecture");
+    Ok(build_architecture(architecture))
+}
+
+fn check_not_empty(text: &str) -> Option<Diagnostic> {
+    let meaningful = text.lines().any(|line| {
+        let line = line.trim();
+        !line.is_empty() && !line.starts_with('#') && !line.starts_with("//")
+    });
+    (!meaningful).then(|| {
+        Diagnostic::new(Code::EmptyFile, Span::new(0, text.len()), "the file holds no architecture")
+            .with_label("nothing but whitespace and comments")
+            .with_hint("start with `architecture NAME { robot obelix ... }`")
+    })
+}
+
+fn check_nesting(text: &str) -> Option<Diagnostic> {
+    let mut depth = 0usize;
+    let mut in_comment = false;
+    for (offset, character) in text.char_indices() {
+        match character {
+            '\n' => in_comment = false,
+            '#' => in_comment = true,
+            '/' if text[offset..].starts_with("//") => in_comment = true,
+            '(' if !in_comment => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Some(
+                        Diagnostic::new(
+                            Code::NestingTooDeep,
+                            Span::new(offset, offset + 1),
+                            format!("parentheses nest deeper than {MAX_NESTING} levels"),
+                        )
+                        .with_label("too deep")
+                        .with_hint("name part of the expression with `let`"),
+                    );
+                }
+            }
+            ')' if !in_comment => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
+}
+
+fn syntax_error(error: pest::error::Error<Rule>) -> Diagnostic {
+    let span = match error.location {
+        InputLocation::Pos(position) => Span::new(position, position + 1),
+        InputLocation::Span((start, end)) => Span::new(start, end.max(start + 1)),
+    };
+    let (message, hint) = match &error.variant {
+        ErrorVariant::ParsingError { positives, .. } => {
+            let mut expected: Vec<&str> = positives.iter().filter_map(|rule| describe(*rule)).collect();
+            expected.sort_unstable();
+            expected.dedup();
+            let message = match expected.as_slice() {
+                [] => "unexpected text".to_string(),
+                [one] => format!("expected {one}"),
+                many => format!("expected one of {}", many.join(", ")),
+            };
+            (message, hint_for(positives))
+        }
+        ErrorVariant::CustomError { message } => (message.clone(), None),
+    };
+    Diagnostic::new(Code::SyntaxError, span, message)
+        .with_label("here")
+        .with_optional_hint(hint)
+}
+
+/// A reader's name for what a grammar rule stands for; `None` for rules a reader never types.
+fn describe(rule: Rule) -> Option<&'static str> {
+    Some(match rule {
+        Rule::architecture => "`architecture NAME { ... }`",
+        Rule::robot_decl => "`robot`",
+        Rule::let_decl => "`let`",
+        Rule::learner_block => "`learner { ... }`",
+        Rule::setting => "a setting `name = value`",
+        Rule::value | Rule::call => "a value",
+        Rule::argument => "an argument",
+        Rule::behavior => "`behavior NAME { ... }`",
+        Rule::applicable => "`applicable`",
+        Rule::history => "`history`",
+        Rule::stall_limit => "`stall_limit`",
+        Rule::reward_block => "`reward { ... }`",
+        Rule::reward_case => "a reward case `NUMBER if CONDITION`",
+        Rule::policy_random | Rule::policy_block => "`policy`",
+        Rule::policy_rule => "a policy rule `ACTION if CONDITION`",
+        Rule::condition => "`if CONDITION` or `otherwise`",
+        Rule::subsumption => "`subsumption { ... }`",
+        Rule::chain => "a priority chain `a > b > c`",
+        Rule::fsm => "`fsm { ... }`",
+        Rule::start_decl => "`start`",
+        Rule::from_block => "`from STATE { ... }`",
+        Rule::fsm_rule => "a rule `CONDITION -> STATE`",
+        Rule::expr | Rule::and_expr | Rule::not_expr => "a condition",
+        Rule::reduce | Rule::reducer => "`any(...)` or `all(...)`",
+        Rule::action_test => "`action == NAME` or `action in { ... }`",
+        Rule::action_eq => "`==`",
+        Rule::action_in => "`in { ... }`",
+        Rule::path => "a name",
+        Rule::number => "a number",
+        Rule::ident => "a name",
+        Rule::and_kw => "`and`",
+        Rule::or_kw => "`or`",
+        Rule::not_kw => "`not`",
+        Rule::otherwise_kw => "`otherwise`",
+        Rule::EOI => "the end of the file",
+        _ => return None,
+    })
+}
+
+fn hint_for(positives: &[Rule]) -> Option<String> {
+    if positives.contains(&Rule::condition) {
+        Some("each case reads `+1 if CONDITION`; the last reads `0 otherwise`".into())
+    } else if positives.contains(&Rule::number) {
+        Some("numbers look like `5`, `0.5` or `-3`".into())
+    } else if positives.contains(&Rule::architecture) {
+        Some("a file holds one `architecture NAME { ... }`".into())
+    } else {
+        None
+    }
+}
+
+fn name(pair: Pair<Rule>) -> Name {
+    Name { text: pair.as_str().to_string(), span: pair.as_span().into() }
+}
+
+fn number(pair: Pair<Rule>) -> Number {
+    let text = pair.as_str().to_string();
+    // The grammar admits only text that `f64::from_str` reads, so this cannot fail.
+    let value = text.parse::<f64>().unwrap_or(f64::NAN);
+    Number { value, text, span: pair.as_span().into() }
+}
+
+fn build_architecture(pair: Pair<Rule>) -> Architecture {
+    let mut inner = pair.into_inner();
+    let mut architecture = Architecture {
+        name: name(inner.next().expect("architecture name")),
+        robots: Vec::new(),
+        lets: Vec::new(),
+        learners: Vec::new(),
+        behaviors: Vec::new(),
+        wirings: Vec::new(),
+    };
+    for item in inner {
+        match item.as_rule() {
+            Rule::robot_decl => architecture.robots.push(name(item.into_inner().next().expect("robot name"))),
+            Rule::let_decl => {
+                let mut parts = item.into_inner();
+                let name = name(parts.next().expect("let name"));
+                let value = build_expr(parts.next().expect("let value"));
+                architecture.lets.push(Let { name, value });
+            }
+            Rule::learner_block => architecture.learners.push(build_learner(item)),
+            Rule::behavior => architecture.behaviors.push(build_behavior(item)),
+            Rule::subsumption => architecture.wirings.push(build_subsumption(item)),
+            Rule::fsm => architecture.wirings.push(build_fsm(item)),
+            _ => {}
+        }
+    }
+    architecture
+}
+
+fn build_learner(pair: Pair<Rule>) -> LearnerBlock {
+    let span = pair.as_span().into();
+    let settings = pair
+        .into_inner()
+        .map(|setting| {
+            let mut parts = setting.into_inner();
+            let name = name(parts.next().expect("setting name"));
+            let value = build_value(parts.next().expect("setting value"));
+            Setting { name, value }
+        })
+        .collect();
+    LearnerBlock { span, settings }
+}
+
+fn build_value(pair: Pair<Rule>) -> Value {
+    let inner = pair.into_inner().next().expect("a value has one part");
+    match inner.as_rule() {
+        Rule::number => {
+            let number = number(inner);
+            Value::Number { value: number.value, text: number.text, span: number.span }
+        }
+        Rule::ident => Value::Word(name(inner)),
+        _ => {
+            let span = inner.as_span().into();
+            let mut parts = inner.into_inner();
+            let function = name(parts.next().expect("call name"));
+            let arguments = parts
+                .map(|argument| {
+                    let mut pieces: Vec<Pair<Rule>> = argument.into_inner().collect();
+                    let value = build_value(pieces.pop().expect("argument value"));
+                    let name = pieces.pop().map(name);
+                    Argument { name, value }
+                })
+                .collect();
+            Value::Call { function, arguments, span }
+        }
+    }
+}
+
+fn build_behavior(pair: Pair<Rule>) -> Behavior {
+    let mut inner = pair.into_inner();
+    let behavior_name = name(inner.next().expect("behavior name"));
+    let items = inner
+        .map(|item| {
+            let span: Span = item.as_span().into();
+            match item.as_rule() {
+                Rule::applicable => BehaviorItem::Applicable {
+                    span,
+                    condition: build_expr(item.into_inner().next().expect("applicable condition")),
+                },
+                Rule::history => BehaviorItem::History { span, value: number(item.into_inner().next().expect("history")) },
+                Rule::stall_limit => {
+                    BehaviorItem::StallLimit { span, value: number(item.into_inner().next().expect("stall limit")) }
+                }
+                Rule::reward_block => BehaviorItem::Reward {
+                    span,
+                    cases: item
+                        .into_inner()
+                        .map(|case| {
+                            let span = case.as_span().into();
+                            let mut parts = case.into_inner();
+                            let reward = number(parts.next().expect("reward value"));
+                            let condition = build_condition(parts.next().expect("reward condition"));
+                            RewardCase { span, reward, condition }
+                        })
+                        .collect(),
+                },
+                Rule::policy_random => BehaviorItem::PolicyRandom { span },
+                Rule::policy_block => BehaviorItem::PolicyRules {
+                    span,
+                    rules: item
+                        .into_inner()
+                        .map(|rule| {
+                            let span = rule.as_span().into();
+                            let mut parts = rule.into_inner();
+                            let action = name(parts.next().expect("policy action"));
+                            let condition = build_condition(parts.next().expect("policy condition"));
+                            PolicyRule { span, action, condition }
+                        })
+                        .collect(),
+                },
+                _ => BehaviorItem::Learner(build_learner(item)),
+            }
+        })
+        .collect();
+    Behavior { name: behavior_name, items }
+}
+
+fn build_condition(pair: Pair<Rule>) -> Condition {
+    let inner = pair.into_inner().next().expect("a condition has one part");
+    match inner.as_rule() {
+        Rule::otherwise_kw => Condition::Otherwise(inner.as_span().into()),
+        _ => Condition::If(build_expr(inner)),
+    }
+}
+
+fn build_subsumption(pair: Pair<Rule>) -> Wiring {
+    let span = pair.as_span().into();
+    let chains = pair.into_inner().map(|chain| chain.into_inner().map(name).collect()).collect();
+    Wiring::Subsumption { span, chains }
+}
+
+fn build_fsm(pair: Pair<Rule>) -> Wiring {
+    let span = pair.as_span().into();
+    let mut starts = Vec::new();
+    let mut blocks = Vec::new();
+    for item in pair.into_inner() {
+        match item.as_rule() {
+            Rule::start_decl => starts.push(name(item.into_inner().next().expect("start state"))),
+            _ => {
+                let mut parts = item.into_inner();
+                let state = name(parts.next().expect("from state"));
+                let rules = parts
+                    .map(|rule| {
+                        let span = rule.as_span().into();
+                        let mut pieces = rule.into_inner();
+                        let guard = build_expr(pieces.next().expect("rule guard"));
+                        let target = name(pieces.next().expect("rule target"));
+                        crate::ast::Rule { span, guard, target }
+                    })
+                    .collect();
+                blocks.push(FromBlock { state, rules });
+            }
+        }
+    }
+    Wiring::Fsm { span, starts, blocks }
+}
+
+fn build_expr(pair: Pair<Rule>) -> Expr {
+    let span: Span = pair.as_span().into();
+    match pair.as_rule() {
+        Rule::expr => {
+            let mut operands: Vec<Expr> =
+                pair.into_inner().filter(|part| part.as_rule() != Rule::or_kw).map(build_expr).collect();
+            if operands.len() == 1 {
+                operands.pop().expect("one operand")
+            } else {
+                Expr::Or { operands, span }
+            }
+        }
+        Rule::and_expr => {
+            let mut operands: Vec<Expr> =
+                pair.into_inner().filter(|part| part.as_rule() != Rule::and_kw).map(build_expr).collect();
+            if operands.len() == 1 {
+                operands.pop().expect("one operand")
+            } else {
+                Expr::And { operands, span }
+            }
+        }
+        Rule::not_expr => {
+            let parts: Vec<Pair<Rule>> = pair.into_inner().collect();
+            let (nots, atom) = parts.split_at(parts.len() - 1);
+            let mut expr = build_expr(atom[0].clone());
+            for not in nots.iter().rev() {
+                let span = Span::new(not.as_span().start(), expr.span().end);
+                expr = Expr::Not { operand: Box::new(expr), span };
+            }
+            expr
+        }
+        Rule::reduce => {
+            let mut parts = pair.into_inner();
+            let reducer = match parts.next().expect("reducer").as_str() {
+                "any" => Reducer::Any,
+                _ => Reducer::All,
+            };
+            let path = parts.next().expect("reduced path").into_inner().map(name).collect();
+            Expr::Reduce { reducer, path, span }
+        }
+        Rule::action_test => {
+            let test = pair.into_inner().next().expect("action test");
+            let actions = test.into_inner().map(name).collect();
+            Expr::ActionIs { actions, span }
+        }
+        Rule::path => Expr::Path { segments: pair.into_inner().map(name).collect(), span },
+        other => unreachable!("the grammar puts no {other:?} inside an expression"),
+    }
+}

@@ -1,0 +1,273 @@
+//! The plan: what an architecture means, as plain data. It is the compiler's one output, the
+//! runtime's one input and the one thing snapshot-tested. It knows nothing of pest or spans.
+
+use petgraph::graph::{DiGraph, NodeIndex};
+use petgraph::visit::EdgeRef;
+use petgraph::Direction;
+use serde::{Deserialize, Serialize};
+
+/// The version of the plan layout, bumped on any change a consumer could notice.
+pub const PLAN_FORMAT_VERSION: u32 = 1;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Plan {
+    pub format_version: u32,
+    pub architecture: String,
+    pub robot: String,
+    /// Action names in the robot's order; predicates and policies refer to them by index.
+    pub actions: Vec<String>,
+    pub forward_action: usize,
+    /// Raw state bit names in the robot's order; sensor predicates refer to them by index.
+    pub state_bits: Vec<String>,
+    pub behaviors: Vec<BehaviorPlan>,
+    pub wiring: Wiring,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BehaviorPlan {
+    pub name: String,
+    /// When the behavior wants control (subsumption only; `true` under an FSM).
+    pub applicable: Predicate,
+    /// Steps the behavior keeps control after `applicable` stops holding, or, under an FSM,
+    /// the counter it starts with on entry.
+    pub history: u32,
+    /// Moves without an unblocked `forward` after which the robot makes one random move.
+    pub stall_limit: Option<u32>,
+    /// Reward cases, first match wins; the last one always holds (`otherwise`). Empty only for
+    /// a fixed policy with no reward list, which is then not measured for reward.
+    pub reward: Vec<RewardCase>,
+    pub control: Control,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RewardCase {
+    pub reward: f64,
+    pub when: Predicate,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Control {
+    Learned(LearnerSettings),
+    /// A uniformly random action every step.
+    RandomPolicy,
+    /// Fixed rules, first match wins; the last one always holds.
+    RulePolicy(Vec<PolicyRule>),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PolicyRule {
+    pub action: usize,
+    pub when: Predicate,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearnerSettings {
+    pub method: Method,
+    pub beta: f64,
+    pub gamma: f64,
+    pub explore: f64,
+    pub generalize: Generalize,
+    pub backup: u32,
+    pub table: TableStorage,
+}
+
+impl Default for LearnerSettings {
+    /// The defaults of a `learner` field that no block sets, those of [M97]'s simulation.
+    fn default() -> LearnerSettings {
+        LearnerSettings {
+            method: Method::Q,
+            beta: 0.5,
+            gamma: 0.9,
+            explore: 0.0,
+            generalize: Generalize::None,
+            backup: 0,
+            table: TableStorage::Dense,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Method {
+    Q,
+    Clustering { epsilon: f64, delta: f64, rho: f64 },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Generalize {
+    None,
+    Hamming { radius: u32 },
+    WeightedHamming { radius: u32, bump: u32, stuck: u32, near: u32, other: u32 },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TableStorage {
+    Dense,
+    Sparse,
+}
+
+/// Which percept a sensor test reads: the state after the latest move (`Now`) or the one
+/// before it (`Before`, written `prev.` in the language).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Moment {
+    Now,
+    Before,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum BitTest {
+    AnyOn,
+    AllOn,
+}
+
+/// A truth value over the latest transition (state before, action, state after).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Predicate {
+    Const(bool),
+    Sensor { test: BitTest, moment: Moment, bits: Vec<usize> },
+    /// The latest action is one of these.
+    Action { actions: Vec<usize> },
+    Not(Box<Predicate>),
+    And(Vec<Predicate>),
+    Or(Vec<Predicate>),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Wiring {
+    Subsumption(SubsumptionNetwork),
+    Fsm(StateMachine),
+}
+
+/// Suppressor wiring: behaviors, one node per suppressor, and the motor output.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SubsumptionNetwork {
+    pub graph: DiGraph<SubsumptionNode, SuppressorInput>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SubsumptionNode {
+    Behavior(usize),
+    Suppressor,
+    Motor,
+}
+
+/// How a command enters a node: from above (it overrides), from the side (it is overridden),
+/// or as the only input of the motor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SuppressorInput {
+    Top,
+    Side,
+    Output,
+}
+
+impl SubsumptionNetwork {
+    /// Behaviors from the highest priority to the lowest, read off the graph by walking back
+    /// from the motor: at each suppressor, the top input outranks everything on the side.
+    pub fn priority(&self) -> Vec<usize> {
+        let mut order = Vec::new();
+        let Some(motor) = self.graph.node_indices().find(|node| self.graph[*node] == SubsumptionNode::Motor) else {
+            return order;
+        };
+        let mut current = self.graph.edges_directed(motor, Direction::Incoming).next().map(|edge| edge.source());
+        while let Some(node) = current {
+            match self.graph[node] {
+                SubsumptionNode::Behavior(behavior) => {
+                    order.push(behavior);
+                    current = None;
+                }
+                SubsumptionNode::Suppressor => {
+                    let input = |kind: SuppressorInput| {
+                        self.graph
+                            .edges_directed(node, Direction::Incoming)
+                            .find(|edge| *edge.weight() == kind)
+                            .map(|edge| edge.source())
+                    };
+                    if let Some(top) = input(SuppressorInput::Top) {
+                        if let SubsumptionNode::Behavior(behavior) = self.graph[top] {
+                            order.push(behavior);
+                        }
+                    }
+                    current = input(SuppressorInput::Side);
+                }
+                SubsumptionNode::Motor => current = None,
+            }
+        }
+        order
+    }
+}
+
+impl PartialEq for SubsumptionNetwork {
+    fn eq(&self, other: &SubsumptionNetwork) -> bool {
+        graphs_equal(&self.graph, &other.graph)
+    }
+}
+
+/// A finite-state machine: one node per behavior, one for `from any`, one edge per rule.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct StateMachine {
+    pub start: usize,
+    pub graph: DiGraph<FsmNode, Transition>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FsmNode {
+    /// The source of `from any` rules, tried before the current state's own.
+    AnyState,
+    Behavior(usize),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Transition {
+    /// The rule's place in the file; lower is tried first within its block.
+    pub order: usize,
+    pub guard: Guard,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Guard {
+    When(Predicate),
+    /// Fires when the state's history counter has run down to zero.
+    Expired,
+}
+
+impl StateMachine {
+    pub fn node_of(&self, fsm_node: FsmNode) -> Option<NodeIndex> {
+        self.graph.node_indices().find(|node| self.graph[*node] == fsm_node)
+    }
+
+    /// The rules tried when `state` is active, in order: `from any` first, then the state's own,
+    /// each block in file order. Each entry is (guard, target behavior).
+    pub fn rules_for(&self, state: usize) -> Vec<(Guard, usize)> {
+        let mut rules = Vec::new();
+        for source in [FsmNode::AnyState, FsmNode::Behavior(state)] {
+            let Some(node) = self.node_of(source) else { continue };
+            let mut edges: Vec<_> = self.graph.edges_directed(node, Direction::Outgoing).collect();
+            edges.sort_by_key(|edge| edge.weight().order);
+            for edge in edges {
+                if let FsmNode::Behavior(target) = self.graph[edge.target()] {
+                    rules.push((edge.weight().guard.clone(), target));
+                }
+            }
+        }
+        rules
+    }
+}
+
+impl PartialEq for StateMachine {
+    fn eq(&self, other: &StateMachine) -> bool {
+        self.start == other.start && graphs_equal(&self.graph, &other.graph)
+    }
+}
+
+fn graphs_equal<N: PartialEq, E: PartialEq>(left: &DiGraph<N, E>, right: &DiGraph<N, E>) -> bool {
+    left.node_weights().eq(right.node_weights())
+        && left.raw_edges().len() == right.raw_edges().len()
+        && left.raw_edges().iter().zip(right.raw_edges()).all(|(a, b)| {
+            a.source() == b.source() && a.target() == b.target() && a.weight == b.weight
+        })
+}
+
+impl Plan {
+    pub fn behavior_index(&self, name: &str) -> Option<usize> {
+        self.behaviors.iter().position(|behavior| behavior.name == name)
+    }
+}

@@ -1,0 +1,365 @@
+//! Robot profiles: a robot's sensors, actions and state encoding, shipped as data files.
+//!
+//! The compiler checks names against a profile, the simulator reads its geometry and the
+//! learner its state encoding. A profile is plain data; nothing here knows the language.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The profiles compiled into the binary, so that `subsume` works from any directory.
+pub const BUILTIN_PROFILES: &[(&str, &str)] = &[("obelix", include_str!("../../robots/obelix.toml"))];
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotProfile {
+    pub name: String,
+    pub body: Body,
+    pub forward_action: String,
+    pub actions: Vec<Action>,
+    pub sonar: Sonar,
+    pub bump: Bump,
+    pub reduced_bits: Vec<ReducedBit>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    pub radius_in: f64,
+}
+
+/// One action: a straight move of `forward_in` inches or a turn in place of `turn_deg`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Action {
+    pub name: String,
+    #[serde(default)]
+    pub forward_in: f64,
+    #[serde(default)]
+    pub turn_deg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sonar {
+    pub cone_deg: f64,
+    pub closer_reads_first_bin: bool,
+    pub bins: Vec<SonarBin>,
+    pub units: Vec<SonarUnit>,
+    pub groups: std::collections::BTreeMap<String, Vec<usize>>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SonarBin {
+    pub name: String,
+    pub min_in: f64,
+    pub max_in: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SonarUnit {
+    pub mount_deg: f64,
+    pub facing_deg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bump {
+    pub range_in: f64,
+    pub half_angle_deg: f64,
+}
+
+/// One bit of the reduced state used by weighted Hamming generalisation: the OR of raw bits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReducedBit {
+    pub name: String,
+    pub class: BitClass,
+    pub bits: Vec<String>,
+}
+
+/// The weight class of a reduced bit ([MC91]: BUMP and STUCK 5, NEAR 2, the rest 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BitClass {
+    Bump,
+    Stuck,
+    Near,
+    Other,
+}
+
+/// A profile that could not be read: which file, and what is wrong in it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfileError {
+    pub origin: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for ProfileError {
+    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(formatter, "robot profile {}: {}", self.origin, self.message)
+    }
+}
+
+impl std::error::Error for ProfileError {}
+
+/// The most state bits a table key can hold (it is a `u32`, and bit sets are `u32` masks).
+pub const MAX_STATE_BITS: usize = 30;
+
+impl RobotProfile {
+    /// Reads and checks a profile. `origin` names the file in any error.
+    pub fn from_toml(origin: &str, text: &str) -> Result<RobotProfile, ProfileError> {
+        let profile: RobotProfile =
+            toml::from_str(text).map_err(|error| ProfileError { origin: origin.to_string(), message: error.to_string() })?;
+        profile.check().map_err(|message| ProfileError { origin: origin.to_string(), message })?;
+        Ok(profile)
+    }
+
+    fn check(&self) -> Result<(), String> {
+        let positive = |field: &str, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("field `{field}` must be a positive number, found {value}"))
+            }
+        };
+        positive("body.radius_in", self.body.radius_in)?;
+        positive("sonar.cone_deg", self.sonar.cone_deg)?;
+        positive("bump.range_in", self.bump.range_in)?;
+        positive("bump.half_angle_deg", self.bump.half_angle_deg)?;
+        if self.sonar.cone_deg >= 180.0 {
+            return Err("field `sonar.cone_deg` must be below 180".into());
+        }
+        if self.actions.is_empty() || self.actions.len() > 8 {
+            return Err("field `actions` must list between 1 and 8 actions".into());
+        }
+        for (index, action) in self.actions.iter().enumerate() {
+            if !action.forward_in.is_finite() || !action.turn_deg.is_finite() || action.forward_in < 0.0 {
+                return Err(format!("field `actions[{index}]` needs a finite, non-negative `forward_in` and a finite `turn_deg`"));
+            }
+        }
+        if self.action_index(&self.forward_action).is_none() {
+            return Err(format!("field `forward_action` names `{}`, which is not in `actions`", self.forward_action));
+        }
+        if self.sonar.bins.is_empty() || self.sonar.units.is_empty() {
+            return Err("fields `sonar.bins` and `sonar.units` must not be empty".into());
+        }
+        let mut previous_max = 0.0;
+        for (index, bin) in self.sonar.bins.iter().enumerate() {
+            if !(bin.min_in >= previous_max && bin.max_in > bin.min_in && bin.max_in.is_finite()) {
+                return Err(format!("field `sonar.bins[{index}]` must follow the previous bin and have min_in < max_in"));
+            }
+            previous_max = bin.max_in;
+        }
+        if self.state_bit_count() > MAX_STATE_BITS {
+            return Err(format!("the profile has {} state bits; at most {MAX_STATE_BITS} fit a table key", self.state_bit_count()));
+        }
+        for (group, units) in &self.sonar.groups {
+            if let Some(unit) = units.iter().find(|unit| **unit >= self.sonar.units.len()) {
+                return Err(format!("field `sonar.groups.{group}` names unit {unit}, but there are {} units", self.sonar.units.len()));
+            }
+        }
+        for (index, reduced) in self.reduced_bits.iter().enumerate() {
+            for bit in &reduced.bits {
+                if self.bit_index(bit).is_none() {
+                    return Err(format!("field `reduced_bits[{index}].bits` names `{bit}`, which is no state bit"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Raw state bits: one per unit and bin (unit-major), then BUMP, then STUCK.
+    pub fn state_bit_count(&self) -> usize {
+        self.sonar.units.len() * self.sonar.bins.len() + 2
+    }
+
+    pub fn sonar_bit(&self, unit: usize, bin: usize) -> usize {
+        unit * self.sonar.bins.len() + bin
+    }
+
+    pub fn bump_bit(&self) -> usize {
+        self.sonar.units.len() * self.sonar.bins.len()
+    }
+
+    pub fn stuck_bit(&self) -> usize {
+        self.bump_bit() + 1
+    }
+
+    /// The name of raw state bit `index`: `s3.near`, `bump`, `stuck`.
+    pub fn bit_name(&self, index: usize) -> String {
+        let bins = self.sonar.bins.len();
+        if index == self.bump_bit() {
+            "bump".into()
+        } else if index == self.stuck_bit() {
+            "stuck".into()
+        } else {
+            format!("s{}.{}", index / bins, self.sonar.bins[index % bins].name)
+        }
+    }
+
+    pub fn bit_index(&self, name: &str) -> Option<usize> {
+        (0..self.state_bit_count()).find(|index| self.bit_name(*index) == name)
+    }
+
+    pub fn action_index(&self, name: &str) -> Option<usize> {
+        self.actions.iter().position(|action| action.name == name)
+    }
+
+    pub fn forward_action_index(&self) -> usize {
+        self.action_index(&self.forward_action).unwrap_or(0)
+    }
+
+    pub fn bin_index(&self, name: &str) -> Option<usize> {
+        self.sonar.bins.iter().position(|bin| bin.name == name)
+    }
+
+    /// The raw bits of one bin over one sonar group, or `None` if either name is unknown.
+    pub fn group_bits(&self, group: &str, bin: &str) -> Option<Vec<usize>> {
+        let units = self.sonar.groups.get(group)?;
+        let bin = self.bin_index(bin)?;
+        Some(units.iter().map(|unit| self.sonar_bit(*unit, bin)).collect())
+    }
+
+    /// The number of reachable states: each unit reads one bin or none, BUMP and STUCK are free.
+    /// For OBELIX, 3^8 x 2 x 2 = 26,244 ([M97]).
+    pub fn dense_state_count(&self) -> usize {
+        (self.sonar.bins.len() + 1).pow(self.sonar.units.len() as u32) * 4
+    }
+
+    /// The dense index of a reachable raw state, in mixed radix (unit readings, then flags);
+    /// `None` when a unit has more than one bin bit on, which no sensor can produce.
+    pub fn dense_index(&self, state: u32) -> Option<usize> {
+        let bins = self.sonar.bins.len();
+        let radix = bins + 1;
+        let mut index = 0usize;
+        for unit in (0..self.sonar.units.len()).rev() {
+            let reading = (state >> (unit * bins)) & ((1 << bins) - 1);
+            let digit = match reading.count_ones() {
+                0 => 0,
+                1 => reading.trailing_zeros() as usize + 1,
+                _ => return None,
+            };
+            index = index * radix + digit;
+        }
+        let flags = ((state >> self.bump_bit()) & 0b11) as usize;
+        Some(index * 4 + flags)
+    }
+
+    /// The raw state of a dense index: the inverse of `dense_index`.
+    pub fn state_of_dense_index(&self, mut index: usize) -> u32 {
+        let bins = self.sonar.bins.len();
+        let radix = bins + 1;
+        let mut state = ((index % 4) as u32) << self.bump_bit();
+        index /= 4;
+        for unit in 0..self.sonar.units.len() {
+            let digit = index % radix;
+            index /= radix;
+            if digit > 0 {
+                state |= 1 << (unit * bins + digit - 1);
+            }
+        }
+        state
+    }
+
+    /// Whether a raw state is one the sensors can produce.
+    pub fn is_reachable(&self, state: u32) -> bool {
+        state >> self.state_bit_count() == 0 && self.dense_index(state).is_some()
+    }
+}
+
+/// Finds robot profiles by name: first `NAME.toml` in each search directory, then the built-in
+/// ones. Files on disk take precedence so that a user can edit a shipped profile.
+#[derive(Debug, Clone, Default)]
+pub struct ProfileLibrary {
+    pub search_directories: Vec<PathBuf>,
+}
+
+impl ProfileLibrary {
+    pub fn with_directories(directories: impl IntoIterator<Item = PathBuf>) -> ProfileLibrary {
+        ProfileLibrary { search_directories: directories.into_iter().collect() }
+    }
+
+    /// `Ok(None)` when no profile of that name exists anywhere; `Err` when one exists but is broken.
+    pub fn find(&self, name: &str) -> Result<Option<RobotProfile>, ProfileError> {
+        if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+            return Ok(None);
+        }
+        for directory in &self.search_directories {
+            let path = directory.join(format!("{name}.toml"));
+            if path.is_file() {
+                return load_profile_file(&path).map(Some);
+            }
+        }
+        match BUILTIN_PROFILES.iter().find(|(builtin, _)| *builtin == name) {
+            Some((builtin, text)) => RobotProfile::from_toml(&format!("<built-in {builtin}>"), text).map(Some),
+            None => Ok(None),
+        }
+    }
+
+    /// Every profile name this library can find, for suggestions.
+    pub fn known_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = BUILTIN_PROFILES.iter().map(|(name, _)| name.to_string()).collect();
+        for directory in &self.search_directories {
+            if let Ok(entries) = std::fs::read_dir(directory) {
+                for entry in entries.flatten() {
+                    let path = entry.path();
+                    if path.extension().is_some_and(|extension| extension == "toml") {
+                        if let Some(stem) = path.file_stem().and_then(|stem| stem.to_str()) {
+                            names.push(stem.to_string());
+                        }
+                    }
+                }
+            }
+        }
+        names.sort();
+        names.dedup();
+        names
+    }
+}
+
+fn load_profile_file(path: &Path) -> Result<RobotProfile, ProfileError> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path)
+        .map_err(|error| ProfileError { origin: origin.clone(), message: error.to_string() })?;
+    RobotProfile::from_toml(&origin, &text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn obelix() -> RobotProfile {
+        ProfileLibrary::default().find("obelix").unwrap().unwrap()
+    }
+
+    #[test]
+    fn obelix_has_the_published_state_space() {
+        let profile = obelix();
+        assert_eq!(profile.state_bit_count(), 18);
+        assert_eq!(profile.dense_state_count(), 26_244);
+        assert_eq!(profile.bit_name(7), "s3.far");
+        assert_eq!(profile.bit_index("stuck"), Some(17));
+    }
+
+    #[test]
+    fn dense_index_round_trips_over_every_reachable_state() {
+        let profile = obelix();
+        for index in 0..profile.dense_state_count() {
+            let state = profile.state_of_dense_index(index);
+            assert_eq!(profile.dense_index(state), Some(index));
+        }
+        assert_eq!(profile.dense_index(0b11), None, "near and far on one unit is unreachable");
+    }
+
+    #[test]
+    fn a_broken_profile_names_the_field() {
+        let text = BUILTIN_PROFILES[0].1.replace("radius_in = 6.0", "radius_in = -6.0");
+        let error = RobotProfile::from_toml("bad.toml", &text).unwrap_err();
+        assert!(error.to_string().contains("body.radius_in"), "{error}");
+        let text = BUILTIN_PROFILES[0].1.replace("cone_deg = 20.0", "cone_degrees = 20.0");
+        let error = RobotProfile::from_toml("bad.toml", &text).unwrap_err();
+        assert!(error.to_string().contains("cone_degrees"), "{error}");
+    }
+}
