@@ -128,14 +128,14 @@ fn describe(rule: Rule) -> Option<&'static str> {
         Rule::and_kw => "`and`",
         Rule::or_kw => "`or`",
         Rule::not_kw => "`not`",
-        Rule::otherwise_kw => "`otherwise`",
+        Rule::otherwise_kw => "`if CONDITION` or `otherwise`",
         Rule::EOI => "the end of the file",
         _ => return None,
     })
 }
 
 fn hint_for(positives: &[Rule]) -> Option<String> {
-    if positives.contains(&Rule::condition) {
+    if positives.contains(&Rule::condition) || positives.contains(&Rule::otherwise_kw) {
         Some("each case reads `+1 if CONDITION`; the last reads `0 otherwise`".into())
     } else if positives.contains(&Rule::number) {
         Some("numbers look like `5`, `0.5` or `-3`".into())
