@@ -48,3 +48,30 @@ pub fn plan_of_file(path: &Path) -> Result<Plan, String> {
     print_diagnostics(&source, &compiled);
     compiled.plan.ok_or_else(|| format!("{} has errors; nothing was run", path.display()))
 }
+
+/// The body of a robot profile, found as architectures find theirs (beside `near`, then built in).
+pub fn load_body(robot: &str, near: &Path) -> Result<subsume_runtime::body::RobotBody, String> {
+    let profile = profile_library_for(near)
+        .find(robot)
+        .map_err(|error| error.to_string())?
+        .ok_or_else(|| format!("unknown robot `{robot}`"))?;
+    Ok(subsume_runtime::body::RobotBody::from_profile(&profile))
+}
+
+/// Loads and checks a world file for a robot body.
+pub fn load_world(
+    path: &Path,
+    body: &subsume_runtime::body::RobotBody,
+) -> Result<subsume_runtime::world::World, String> {
+    let text = std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+    world_from_text(&path.display().to_string(), &text, body)
+}
+
+/// Checks a world given as text; `origin` names it in errors.
+pub fn world_from_text(
+    origin: &str,
+    text: &str,
+    body: &subsume_runtime::body::RobotBody,
+) -> Result<subsume_runtime::world::World, String> {
+    subsume_runtime::world::World::from_toml(origin, text, body).map_err(|error| error.to_string())
+}

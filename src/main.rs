@@ -2,6 +2,8 @@
 
 mod commands;
 mod inputs;
+mod output;
+mod pictures;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -19,6 +21,8 @@ enum Command {
     Check(commands::check::CheckArguments),
     /// Compile one architecture and print its plan as text, JSON or Graphviz.
     Compile(commands::compile::CompileArguments),
+    /// Draw a world map as SVG or PNG, with a run's trace if given.
+    Render(commands::render::RenderArguments),
 }
 
 fn main() -> ExitCode {
@@ -26,6 +30,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check(arguments) => commands::check::run(&arguments),
         Command::Compile(arguments) => commands::compile::run(&arguments),
+        Command::Render(arguments) => commands::render::run(&arguments),
     };
     match result {
         Ok(code) => code,

@@ -24,7 +24,8 @@ fn files_in(directory: &str, extension: &str) -> Vec<PathBuf> {
 fn compile_fixture(path: &Path) -> (String, Vec<Code>) {
     let bytes = std::fs::read(path).expect("readable fixture");
     let name = path.strip_prefix(workspace()).unwrap_or(path).display().to_string();
-    let (source, compiled) = subsume_dsl::compile_bytes(&name, &bytes, &ProfileLibrary::with_directories([workspace().join("robots")]));
+    let (source, compiled) =
+        subsume_dsl::compile_bytes(&name, &bytes, &ProfileLibrary::with_directories([workspace().join("robots")]));
     let codes = compiled.diagnostics.iter().map(|diagnostic| diagnostic.code).collect();
     let mut text: String =
         compiled.diagnostics.iter().map(|diagnostic| render(diagnostic, &source, Colour::Plain) + "\n\n").collect();
@@ -77,7 +78,15 @@ fn every_code_has_a_failing_example() {
 #[test]
 fn one_run_reports_every_error_of_a_file() {
     let (_, codes) = compile_fixture(&workspace().join("tests/diagnostics/E0000-every-error-at-once.arch"));
-    for expected in [Code::UnknownSonarGroup, Code::OutOfRange, Code::UnknownSetting, Code::MissingOtherwise, Code::UnknownName, Code::UnknownAction, Code::UndeclaredBehavior] {
+    for expected in [
+        Code::UnknownSonarGroup,
+        Code::OutOfRange,
+        Code::UnknownSetting,
+        Code::MissingOtherwise,
+        Code::UnknownName,
+        Code::UnknownAction,
+        Code::UndeclaredBehavior,
+    ] {
         assert!(codes.contains(&expected), "missing {expected:?} in {codes:?}");
     }
 }

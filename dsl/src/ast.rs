@@ -141,12 +141,31 @@ pub enum Reducer {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Expr {
     /// A dotted name: `bump`, `front_near`, `prev.stuck`, `sonar.front.near`, `expired`.
-    Path { segments: Vec<Name>, span: Span },
-    Reduce { reducer: Reducer, path: Vec<Name>, span: Span },
-    ActionIs { actions: Vec<Name>, span: Span },
-    Not { operand: Box<Expr>, span: Span },
-    And { operands: Vec<Expr>, span: Span },
-    Or { operands: Vec<Expr>, span: Span },
+    Path {
+        segments: Vec<Name>,
+        span: Span,
+    },
+    Reduce {
+        reducer: Reducer,
+        path: Vec<Name>,
+        span: Span,
+    },
+    ActionIs {
+        actions: Vec<Name>,
+        span: Span,
+    },
+    Not {
+        operand: Box<Expr>,
+        span: Span,
+    },
+    And {
+        operands: Vec<Expr>,
+        span: Span,
+    },
+    Or {
+        operands: Vec<Expr>,
+        span: Span,
+    },
 }
 
 impl Expr {

@@ -8,13 +8,23 @@ use std::fmt::Write;
 pub fn plan_text(plan: &Plan) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "architecture {} (plan format {})", plan.architecture, plan.format_version);
-    let _ = writeln!(out, "robot {}: actions [{}], forward = {}", plan.robot, plan.actions.join(", "), action_name(plan, plan.forward_action));
+    let _ = writeln!(
+        out,
+        "robot {}: actions [{}], forward = {}",
+        plan.robot,
+        plan.actions.join(", "),
+        action_name(plan, plan.forward_action)
+    );
     let _ = writeln!(out, "state bits: {}", plan.state_bits.join(" "));
     for (index, behavior) in plan.behaviors.iter().enumerate() {
         let _ = writeln!(out, "\nbehavior {index} {}", behavior.name);
         let _ = writeln!(out, "  applicable: {}", predicate_text(plan, &behavior.applicable));
         let _ = writeln!(out, "  history: {}", behavior.history);
-        let _ = writeln!(out, "  stall_limit: {}", behavior.stall_limit.map_or("none".to_string(), |limit| limit.to_string()));
+        let _ = writeln!(
+            out,
+            "  stall_limit: {}",
+            behavior.stall_limit.map_or("none".to_string(), |limit| limit.to_string())
+        );
         match &behavior.control {
             Control::Learned(learner) => {
                 let _ = writeln!(
@@ -38,7 +48,8 @@ pub fn plan_text(plan: &Plan) -> String {
             Control::RulePolicy(rules) => {
                 let _ = writeln!(out, "  policy:");
                 for rule in rules {
-                    let _ = writeln!(out, "    {} {}", action_name(plan, rule.action), condition_text(plan, &rule.when));
+                    let _ =
+                        writeln!(out, "    {} {}", action_name(plan, rule.action), condition_text(plan, &rule.when));
                 }
             }
         }
@@ -58,7 +69,8 @@ pub fn plan_text(plan: &Plan) -> String {
             }
             let _ = writeln!(out, "  edges:");
             for edge in network.graph.edge_references() {
-                let _ = writeln!(out, "    n{} -> n{} ({:?})", edge.source().index(), edge.target().index(), edge.weight());
+                let _ =
+                    writeln!(out, "    n{} -> n{} ({:?})", edge.source().index(), edge.target().index(), edge.weight());
             }
         }
         Wiring::Fsm(machine) => {
@@ -90,7 +102,9 @@ pub fn dot(plan: &Plan) -> String {
         Wiring::Subsumption(network) => {
             for node in network.graph.node_indices() {
                 let attributes = match network.graph[node] {
-                    SubsumptionNode::Behavior(index) => format!("label={}, shape=box", quote(behavior_name(plan, index))),
+                    SubsumptionNode::Behavior(index) => {
+                        format!("label={}, shape=box", quote(behavior_name(plan, index)))
+                    }
                     SubsumptionNode::Suppressor => "label=\"S\", shape=circle".to_string(),
                     SubsumptionNode::Motor => "label=\"motor\", shape=doublecircle".to_string(),
                 };
@@ -108,7 +122,9 @@ pub fn dot(plan: &Plan) -> String {
         Wiring::Fsm(machine) => {
             for node in machine.graph.node_indices() {
                 let attributes = match machine.graph[node] {
-                    FsmNode::Behavior(index) if index == machine.start => format!("label={}, shape=box, peripheries=2", quote(behavior_name(plan, index))),
+                    FsmNode::Behavior(index) if index == machine.start => {
+                        format!("label={}, shape=box, peripheries=2", quote(behavior_name(plan, index)))
+                    }
                     FsmNode::Behavior(index) => format!("label={}, shape=box", quote(behavior_name(plan, index))),
                     FsmNode::AnyState => "label=\"any\", shape=plaintext".to_string(),
                 };
@@ -118,7 +134,13 @@ pub fn dot(plan: &Plan) -> String {
             edges.sort_by_key(|edge| edge.weight().order);
             for edge in edges {
                 let label = format!("{}: {}", edge.weight().order, guard_text(plan, &edge.weight().guard));
-                let _ = writeln!(out, "  n{} -> n{} [label={}];", edge.source().index(), edge.target().index(), quote(&label));
+                let _ = writeln!(
+                    out,
+                    "  n{} -> n{} [label={}];",
+                    edge.source().index(),
+                    edge.target().index(),
+                    quote(&label)
+                );
             }
         }
     }
@@ -163,7 +185,9 @@ fn guard_text(plan: &Plan, guard: &Guard) -> String {
 fn method_text(method: &Method) -> String {
     match method {
         Method::Q => "q".into(),
-        Method::Clustering { epsilon, delta, rho } => format!("clustering(epsilon = {epsilon}, delta = {delta}, rho = {rho})"),
+        Method::Clustering { epsilon, delta, rho } => {
+            format!("clustering(epsilon = {epsilon}, delta = {delta}, rho = {rho})")
+        }
     }
 }
 
@@ -172,7 +196,9 @@ fn generalize_text(generalize: &Generalize) -> String {
         Generalize::None => "none".into(),
         Generalize::Hamming { radius } => format!("hamming({radius})"),
         Generalize::WeightedHamming { radius, bump, stuck, near, other } => {
-            format!("weighted_hamming(radius = {radius}, bump = {bump}, stuck = {stuck}, near = {near}, other = {other})")
+            format!(
+                "weighted_hamming(radius = {radius}, bump = {bump}, stuck = {stuck}, near = {near}, other = {other})"
+            )
         }
     }
 }
@@ -183,7 +209,8 @@ pub fn predicate_text(plan: &Plan, predicate: &Predicate) -> String {
         Predicate::Const(true) => "always".into(),
         Predicate::Const(false) => "never".into(),
         Predicate::Sensor { test, moment, bits } => {
-            let names: Vec<&str> = bits.iter().map(|bit| plan.state_bits.get(*bit).map_or("?", String::as_str)).collect();
+            let names: Vec<&str> =
+                bits.iter().map(|bit| plan.state_bits.get(*bit).map_or("?", String::as_str)).collect();
             let prefix = match moment {
                 Moment::Now => "",
                 Moment::Before => "prev.",
@@ -202,8 +229,12 @@ pub fn predicate_text(plan: &Plan, predicate: &Predicate) -> String {
             }
         }
         Predicate::Not(operand) => format!("not {}", wrapped(plan, operand)),
-        Predicate::And(operands) => operands.iter().map(|operand| wrapped(plan, operand)).collect::<Vec<_>>().join(" and "),
-        Predicate::Or(operands) => operands.iter().map(|operand| wrapped(plan, operand)).collect::<Vec<_>>().join(" or "),
+        Predicate::And(operands) => {
+            operands.iter().map(|operand| wrapped(plan, operand)).collect::<Vec<_>>().join(" and ")
+        }
+        Predicate::Or(operands) => {
+            operands.iter().map(|operand| wrapped(plan, operand)).collect::<Vec<_>>().join(" or ")
+        }
     }
 }
 

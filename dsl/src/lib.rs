@@ -61,9 +61,10 @@ pub fn compile_bytes(name: &str, bytes: &[u8], profiles: &ProfileLibrary) -> (So
         Err(error) => {
             let source = SourceFile::new(name, String::from_utf8_lossy(bytes).into_owned());
             let offset = String::from_utf8_lossy(&bytes[..error.valid_up_to()]).len();
-            let diagnostic = Diagnostic::new(Code::NotUtf8, Span::new(offset, offset + 1), "the file is not valid UTF-8")
-                .with_label("this byte starts an invalid sequence")
-                .with_hint("save the file as UTF-8");
+            let diagnostic =
+                Diagnostic::new(Code::NotUtf8, Span::new(offset, offset + 1), "the file is not valid UTF-8")
+                    .with_label("this byte starts an invalid sequence")
+                    .with_hint("save the file as UTF-8");
             (source, Compiled { plan: None, diagnostics: vec![diagnostic] })
         }
     }

@@ -22,7 +22,8 @@ pub struct Provenance {
 }
 
 /// Built-in names of the language; a `let` may not take one.
-pub const BUILTIN_NAMES: &[&str] = &["always", "never", "bump", "stuck", "forward", "expired", "prev", "sonar", "action"];
+pub const BUILTIN_NAMES: &[&str] =
+    &["always", "never", "bump", "stuck", "forward", "expired", "prev", "sonar", "action"];
 
 /// Lowers a parsed architecture. The plan is returned even when errors were found, so that
 /// graph validation can still run on what was understood; callers must not run it then.
@@ -43,10 +44,14 @@ pub fn lower(architecture: &ast::Architecture, profiles: &ProfileLibrary) -> (Pl
     let plan = Plan {
         format_version: PLAN_FORMAT_VERSION,
         architecture: architecture.name.text.clone(),
-        robot: profile.as_ref().map_or_else(|| architecture.robots.first().map_or(String::new(), |r| r.text.clone()), |p| p.name.clone()),
+        robot: profile
+            .as_ref()
+            .map_or_else(|| architecture.robots.first().map_or(String::new(), |r| r.text.clone()), |p| p.name.clone()),
         actions: profile.as_ref().map_or_else(Vec::new, |p| p.actions.iter().map(|a| a.name.clone()).collect()),
         forward_action: profile.as_ref().map_or(0, |p| p.forward_action_index()),
-        state_bits: profile.as_ref().map_or_else(Vec::new, |p| (0..p.state_bit_count()).map(|bit| p.bit_name(bit)).collect()),
+        state_bits: profile
+            .as_ref()
+            .map_or_else(Vec::new, |p| (0..p.state_bit_count()).map(|bit| p.bit_name(bit)).collect()),
         behaviors: behaviors.into_iter().map(|(behavior, _)| behavior).collect(),
         wiring,
     };
@@ -98,9 +103,13 @@ impl Lowerer {
         }
         let Some(robot) = architecture.robots.first() else {
             self.error(
-                Diagnostic::new(Code::MissingRobot, architecture.name.span, format!("architecture `{}` names no robot", architecture.name.text))
-                    .with_label("no `robot` line in this architecture")
-                    .with_hint("add `robot obelix` as its first line"),
+                Diagnostic::new(
+                    Code::MissingRobot,
+                    architecture.name.span,
+                    format!("architecture `{}` names no robot", architecture.name.text),
+                )
+                .with_label("no `robot` line in this architecture")
+                .with_hint("add `robot obelix` as its first line"),
             );
             return;
         };
@@ -117,9 +126,13 @@ impl Lowerer {
                 );
             }
             Err(error) => self.error(
-                Diagnostic::new(Code::UnknownRobot, robot.span, format!("the profile of robot `{}` cannot be read", robot.text))
-                    .with_label("broken robot profile")
-                    .with_hint(error.to_string()),
+                Diagnostic::new(
+                    Code::UnknownRobot,
+                    robot.span,
+                    format!("the profile of robot `{}` cannot be read", robot.text),
+                )
+                .with_label("broken robot profile")
+                .with_hint(error.to_string()),
             ),
         }
     }
@@ -131,16 +144,24 @@ impl Lowerer {
         for let_ in lets {
             if BUILTIN_NAMES.contains(&let_.name.text.as_str()) {
                 self.error(
-                    Diagnostic::new(Code::DuplicateLet, let_.name.span, format!("`{}` is a built-in name", let_.name.text))
-                        .with_label("a `let` cannot take a built-in name")
-                        .with_hint("choose another name"),
+                    Diagnostic::new(
+                        Code::DuplicateLet,
+                        let_.name.span,
+                        format!("`{}` is a built-in name", let_.name.text),
+                    )
+                    .with_label("a `let` cannot take a built-in name")
+                    .with_hint("choose another name"),
                 );
             } else if let Some((_, first)) = self.lets.get(&let_.name.text) {
                 let first = *first;
                 self.error(
-                    Diagnostic::new(Code::DuplicateLet, let_.name.span, format!("`{}` is defined twice", let_.name.text))
-                        .with_label("second definition")
-                        .with_hint(format!("the first is at byte {}; rename or remove one", first.start)),
+                    Diagnostic::new(
+                        Code::DuplicateLet,
+                        let_.name.span,
+                        format!("`{}` is defined twice", let_.name.text),
+                    )
+                    .with_label("second definition")
+                    .with_hint(format!("the first is at byte {}; rename or remove one", first.start)),
                 );
             } else {
                 self.lets.insert(let_.name.text.clone(), (None, let_.name.span));
@@ -171,12 +192,17 @@ impl Lowerer {
                 for member in &members {
                     cyclic[*member] = true;
                 }
-                let names: Vec<String> = members.iter().map(|member| format!("`{}`", declared[*member].name.text)).collect();
+                let names: Vec<String> =
+                    members.iter().map(|member| format!("`{}`", declared[*member].name.text)).collect();
                 let first = declared[members[0]];
                 self.error(
-                    Diagnostic::new(Code::LetCycle, first.name.span, format!("{} refer to each other in a cycle", names.join(", ")))
-                        .with_label("this `let` depends on itself")
-                        .with_hint("a `let` may only use names defined without it"),
+                    Diagnostic::new(
+                        Code::LetCycle,
+                        first.name.span,
+                        format!("{} refer to each other in a cycle", names.join(", ")),
+                    )
+                    .with_label("this `let` depends on itself")
+                    .with_hint("a `let` may only use names defined without it"),
                 );
             }
         }
@@ -209,18 +235,26 @@ impl Lowerer {
             let field = setting.name.text.as_str();
             if !LEARNER_FIELDS.contains(&field) {
                 self.error(
-                    Diagnostic::new(Code::UnknownSetting, setting.name.span, format!("unknown learner setting `{field}`"))
-                        .with_label("not a learner setting")
-                        .with_optional_hint(did_you_mean(field, LEARNER_FIELDS.iter().copied()))
-                        .with_hint(format!("learner settings: {}", LEARNER_FIELDS.join(", "))),
+                    Diagnostic::new(
+                        Code::UnknownSetting,
+                        setting.name.span,
+                        format!("unknown learner setting `{field}`"),
+                    )
+                    .with_label("not a learner setting")
+                    .with_optional_hint(did_you_mean(field, LEARNER_FIELDS.iter().copied()))
+                    .with_hint(format!("learner settings: {}", LEARNER_FIELDS.join(", "))),
                 );
                 continue;
             }
             if seen.insert(field, setting.name.span).is_some() {
                 self.error(
-                    Diagnostic::new(Code::DuplicateItem, setting.name.span, format!("`{field}` is set twice in one block"))
-                        .with_label("second setting")
-                        .with_hint("keep one"),
+                    Diagnostic::new(
+                        Code::DuplicateItem,
+                        setting.name.span,
+                        format!("`{field}` is set twice in one block"),
+                    )
+                    .with_label("second setting")
+                    .with_hint("keep one"),
                 );
                 continue;
             }
@@ -247,9 +281,15 @@ impl Lowerer {
             // Point at whichever of the two the behavior itself wrote: that is the line to change.
             let span = if own.method.is_some() { *method_span } else { *generalize_span };
             self.error(
-                Diagnostic::new(Code::GeneralizeWithClustering, span, "`generalize` cannot be combined with `method = clustering(..)`")
-                    .with_label("clustering generalises by itself")
-                    .with_hint("clustering merges similar states into clusters; remove `generalize` where clustering is used"),
+                Diagnostic::new(
+                    Code::GeneralizeWithClustering,
+                    span,
+                    "`generalize` cannot be combined with `method = clustering(..)`",
+                )
+                .with_label("clustering generalises by itself")
+                .with_hint(
+                    "clustering merges similar states into clusters; remove `generalize` where clustering is used",
+                ),
             );
         }
         LearnerSettings {
@@ -267,7 +307,10 @@ impl Lowerer {
         match value {
             Value::Number { value, .. } if value.is_finite() => Some(*value),
             Value::Number { span, text, .. } => {
-                self.error(Diagnostic::new(Code::OutOfRange, *span, format!("`{text}` is too large for `{what}`")).with_label("not a finite number"));
+                self.error(
+                    Diagnostic::new(Code::OutOfRange, *span, format!("`{text}` is too large for `{what}`"))
+                        .with_label("not a finite number"),
+                );
                 None
             }
             other => {
@@ -289,9 +332,13 @@ impl Lowerer {
         } else {
             let range = if zero_allowed { "[0, 1]" } else { "(0, 1]" };
             self.error(
-                Diagnostic::new(Code::OutOfRange, value.span(), format!("`{what}` must lie in {range}, found {number}"))
-                    .with_label("out of range")
-                    .with_hint(format!("{what} is a {}", if what == "explore" { "probability" } else { "rate" })),
+                Diagnostic::new(
+                    Code::OutOfRange,
+                    value.span(),
+                    format!("`{what}` must lie in {range}, found {number}"),
+                )
+                .with_label("out of range")
+                .with_hint(format!("{what} is a {}", if what == "explore" { "probability" } else { "rate" })),
             );
             None
         }
@@ -305,8 +352,12 @@ impl Lowerer {
     fn whole_in_range(&mut self, number: f64, span: Span, what: &str, min: u32, max: u32) -> Option<u32> {
         if number.fract() != 0.0 || number < f64::from(min) || number > f64::from(max) {
             self.error(
-                Diagnostic::new(Code::OutOfRange, span, format!("`{what}` must be a whole number from {min} to {max}, found {number}"))
-                    .with_label("out of range"),
+                Diagnostic::new(
+                    Code::OutOfRange,
+                    span,
+                    format!("`{what}` must be a whole number from {min} to {max}, found {number}"),
+                )
+                .with_label("out of range"),
             );
             None
         } else {
@@ -325,11 +376,20 @@ impl Lowerer {
                 let epsilon = values.first().copied().flatten().unwrap_or(0.01);
                 let delta = values.get(1).copied().flatten().unwrap_or(0.5);
                 let rho = values.get(2).copied().flatten().unwrap_or(0.5);
-                for (name, number, span) in [("epsilon", epsilon, value.span()), ("delta", delta, value.span()), ("rho", rho, value.span())] {
+                for (name, number, span) in
+                    [("epsilon", epsilon, value.span()), ("delta", delta, value.span()), ("rho", rho, value.span())]
+                {
                     if number <= 0.0 || (name == "epsilon" && number >= 1.0) {
                         self.error(
-                            Diagnostic::new(Code::OutOfRange, span, format!("clustering's `{name}` must be positive{}, found {number}", if name == "epsilon" { " and below 1" } else { "" }))
-                                .with_label("out of range"),
+                            Diagnostic::new(
+                                Code::OutOfRange,
+                                span,
+                                format!(
+                                    "clustering's `{name}` must be positive{}, found {number}",
+                                    if name == "epsilon" { " and below 1" } else { "" }
+                                ),
+                            )
+                            .with_label("out of range"),
                         );
                         return None;
                     }
@@ -374,7 +434,8 @@ impl Lowerer {
                 let mut resolved = [0u32; 5];
                 for index in 0..5 {
                     let number = values[index].unwrap_or(defaults[index]);
-                    resolved[index] = self.whole_in_range(number, value.span(), names[index], if index == 0 { 0 } else { 1 }, 1000)?;
+                    resolved[index] =
+                        self.whole_in_range(number, value.span(), names[index], if index == 0 { 0 } else { 1 }, 1000)?;
                 }
                 let [radius, bump, stuck, near, other] = resolved;
                 Some(Generalize::WeightedHamming { radius, bump, stuck, near, other })
@@ -419,10 +480,14 @@ impl Lowerer {
                     Some(slot) => slot,
                     None => {
                         self.error(
-                            Diagnostic::new(Code::UnknownSetting, name.span, format!("`{function}` has no argument `{}`", name.text))
-                                .with_label("unknown argument")
-                                .with_optional_hint(did_you_mean(&name.text, names.iter().copied()))
-                                .with_hint(format!("its arguments: {}", names.join(", "))),
+                            Diagnostic::new(
+                                Code::UnknownSetting,
+                                name.span,
+                                format!("`{function}` has no argument `{}`", name.text),
+                            )
+                            .with_label("unknown argument")
+                            .with_optional_hint(did_you_mean(&name.text, names.iter().copied()))
+                            .with_hint(format!("its arguments: {}", names.join(", "))),
                         );
                         ok = false;
                         continue;
@@ -431,8 +496,12 @@ impl Lowerer {
                 None if position < names.len() => position,
                 None => {
                     self.error(
-                        Diagnostic::new(Code::BadSettingValue, argument.value.span(), format!("`{function}` takes at most {} arguments", names.len()))
-                            .with_label("one too many"),
+                        Diagnostic::new(
+                            Code::BadSettingValue,
+                            argument.value.span(),
+                            format!("`{function}` takes at most {} arguments", names.len()),
+                        )
+                        .with_label("one too many"),
                     );
                     ok = false;
                     continue;
@@ -440,7 +509,12 @@ impl Lowerer {
             };
             if values[slot].is_some() {
                 self.error(
-                    Diagnostic::new(Code::DuplicateItem, argument.value.span(), format!("`{}` is given twice", names[slot])).with_label("second value"),
+                    Diagnostic::new(
+                        Code::DuplicateItem,
+                        argument.value.span(),
+                        format!("`{}` is given twice", names[slot]),
+                    )
+                    .with_label("second value"),
                 );
                 ok = false;
                 continue;
@@ -453,14 +527,23 @@ impl Lowerer {
         ok.then_some(values)
     }
 
-    fn lower_behaviors(&mut self, behaviors: &[ast::Behavior], defaults: &LearnerDraft, wired_as_fsm: bool) -> Vec<(BehaviorPlan, Span)> {
+    fn lower_behaviors(
+        &mut self,
+        behaviors: &[ast::Behavior],
+        defaults: &LearnerDraft,
+        wired_as_fsm: bool,
+    ) -> Vec<(BehaviorPlan, Span)> {
         let mut lowered: Vec<(BehaviorPlan, Span)> = Vec::new();
         for behavior in behaviors {
             if lowered.iter().any(|(existing, _)| existing.name == behavior.name.text) {
                 self.error(
-                    Diagnostic::new(Code::DuplicateBehavior, behavior.name.span, format!("behavior `{}` is declared twice", behavior.name.text))
-                        .with_label("second declaration")
-                        .with_hint("rename or remove one"),
+                    Diagnostic::new(
+                        Code::DuplicateBehavior,
+                        behavior.name.span,
+                        format!("behavior `{}` is declared twice", behavior.name.text),
+                    )
+                    .with_label("second declaration")
+                    .with_hint("rename or remove one"),
                 );
                 continue;
             }
@@ -470,7 +553,12 @@ impl Lowerer {
         lowered
     }
 
-    fn lower_behavior(&mut self, behavior: &ast::Behavior, defaults: &LearnerDraft, wired_as_fsm: bool) -> BehaviorPlan {
+    fn lower_behavior(
+        &mut self,
+        behavior: &ast::Behavior,
+        defaults: &LearnerDraft,
+        wired_as_fsm: bool,
+    ) -> BehaviorPlan {
         let mut applicable = None;
         let mut history = None;
         let mut stall_limit = None;
@@ -484,14 +572,20 @@ impl Lowerer {
                 ast::BehaviorItem::History { span, .. } => ("history", *span),
                 ast::BehaviorItem::StallLimit { span, .. } => ("stall_limit", *span),
                 ast::BehaviorItem::Reward { span, .. } => ("reward", *span),
-                ast::BehaviorItem::PolicyRandom { span } | ast::BehaviorItem::PolicyRules { span, .. } => ("policy", *span),
+                ast::BehaviorItem::PolicyRandom { span } | ast::BehaviorItem::PolicyRules { span, .. } => {
+                    ("policy", *span)
+                }
                 ast::BehaviorItem::Learner(block) => ("learner", block.span),
             };
             if seen.iter().any(|(earlier, _)| *earlier == kind) {
                 self.error(
-                    Diagnostic::new(Code::DuplicateItem, span, format!("behavior `{}` has two `{kind}` clauses", behavior.name.text))
-                        .with_label("second clause")
-                        .with_hint("keep one"),
+                    Diagnostic::new(
+                        Code::DuplicateItem,
+                        span,
+                        format!("behavior `{}` has two `{kind}` clauses", behavior.name.text),
+                    )
+                    .with_label("second clause")
+                    .with_hint("keep one"),
                 );
                 continue;
             }
@@ -507,7 +601,9 @@ impl Lowerer {
                     }
                     applicable = Some(self.lower_expr(condition, Context::Ordinary));
                 }
-                ast::BehaviorItem::History { value, .. } => history = self.whole_in_range(value.value, value.span, "history", 0, 1_000_000),
+                ast::BehaviorItem::History { value, .. } => {
+                    history = self.whole_in_range(value.value, value.span, "history", 0, 1_000_000)
+                }
                 ast::BehaviorItem::StallLimit { value, .. } => {
                     stall_limit = self.whole_in_range(value.value, value.span, "stall_limit", 1, 1_000_000)
                 }
@@ -524,8 +620,12 @@ impl Lowerer {
                     _ => None,
                 }) {
                     self.error(
-                        Diagnostic::new(Code::IgnoredSetting, block.span, "a `learner` block has no effect on a fixed `policy`")
-                            .with_label("ignored"),
+                        Diagnostic::new(
+                            Code::IgnoredSetting,
+                            block.span,
+                            "a `learner` block has no effect on a fixed `policy`",
+                        )
+                        .with_label("ignored"),
                     );
                 }
                 policy
@@ -533,9 +633,13 @@ impl Lowerer {
             None => {
                 if reward.is_none() {
                     self.error(
-                        Diagnostic::new(Code::MissingReward, behavior.name.span, format!("behavior `{}` learns but has no reward", behavior.name.text))
-                            .with_label("no `reward { .. }` and no `policy`")
-                            .with_hint("add `reward { +1 if forward\n 0 otherwise }` or a fixed `policy`"),
+                        Diagnostic::new(
+                            Code::MissingReward,
+                            behavior.name.span,
+                            format!("behavior `{}` learns but has no reward", behavior.name.text),
+                        )
+                        .with_label("no `reward { .. }` and no `policy`")
+                        .with_hint("add `reward { +1 if forward\n 0 otherwise }` or a fixed `policy`"),
                     );
                 }
                 Control::Learned(self.resolve_learner(defaults, &learner.unwrap_or_default()))
@@ -543,7 +647,11 @@ impl Lowerer {
         };
         BehaviorPlan {
             name: behavior.name.text.clone(),
-            applicable: if wired_as_fsm { Predicate::Const(true) } else { applicable.unwrap_or(Predicate::Const(true)) },
+            applicable: if wired_as_fsm {
+                Predicate::Const(true)
+            } else {
+                applicable.unwrap_or(Predicate::Const(true))
+            },
             history: history.unwrap_or(0),
             stall_limit,
             reward: reward.unwrap_or_default(),
@@ -557,9 +665,13 @@ impl Lowerer {
         for case in cases {
             if closed {
                 self.error(
-                    Diagnostic::new(Code::UnreachableCase, case.span, "this case comes after `otherwise` and is never chosen")
-                        .with_label("unreachable")
-                        .with_hint("move it above `otherwise` or remove it"),
+                    Diagnostic::new(
+                        Code::UnreachableCase,
+                        case.span,
+                        "this case comes after `otherwise` and is never chosen",
+                    )
+                    .with_label("unreachable")
+                    .with_hint("move it above `otherwise` or remove it"),
                 );
                 continue;
             }
@@ -589,9 +701,13 @@ impl Lowerer {
         for rule in rules {
             if closed {
                 self.error(
-                    Diagnostic::new(Code::UnreachableCase, rule.span, "this rule comes after `otherwise` and is never chosen")
-                        .with_label("unreachable")
-                        .with_hint("move it above `otherwise` or remove it"),
+                    Diagnostic::new(
+                        Code::UnreachableCase,
+                        rule.span,
+                        "this rule comes after `otherwise` and is never chosen",
+                    )
+                    .with_label("unreachable")
+                    .with_hint("move it above `otherwise` or remove it"),
                 );
                 continue;
             }
@@ -624,10 +740,14 @@ impl Lowerer {
             None => {
                 let names: Vec<String> = profile.actions.iter().map(|action| action.name.clone()).collect();
                 self.error(
-                    Diagnostic::new(Code::UnknownAction, name.span, format!("robot `{}` has no action `{}`", profile.name, name.text))
-                        .with_label("unknown action")
-                        .with_optional_hint(did_you_mean(&name.text, names.iter().map(String::as_str)))
-                        .with_hint(format!("its actions: {}", names.join(", "))),
+                    Diagnostic::new(
+                        Code::UnknownAction,
+                        name.span,
+                        format!("robot `{}` has no action `{}`", profile.name, name.text),
+                    )
+                    .with_label("unknown action")
+                    .with_optional_hint(did_you_mean(&name.text, names.iter().map(String::as_str)))
+                    .with_hint(format!("its actions: {}", names.join(", "))),
                 );
                 None
             }
@@ -643,7 +763,9 @@ impl Lowerer {
                     ast::Reducer::All => BitTest::AllOn,
                 };
                 let (path, context) = match path.first() {
-                    Some(first) if first.text == "prev" && context == Context::Ordinary => (&path[1..], Context::Previous),
+                    Some(first) if first.text == "prev" && context == Context::Ordinary => {
+                        (&path[1..], Context::Previous)
+                    }
                     _ => (&path[..], context),
                 };
                 match path.first() {
@@ -660,7 +782,10 @@ impl Lowerer {
             }
             Expr::ActionIs { actions, span } => {
                 if context == Context::Previous {
-                    self.error(Diagnostic::new(Code::BadPrev, *span, "the action before the latest one is not kept").with_label("no previous action"));
+                    self.error(
+                        Diagnostic::new(Code::BadPrev, *span, "the action before the latest one is not kept")
+                            .with_label("no previous action"),
+                    );
                     return Predicate::Const(false);
                 }
                 let mut indices: Vec<usize> = actions.iter().filter_map(|action| self.action(action)).collect();
@@ -669,8 +794,12 @@ impl Lowerer {
                 Predicate::Action { actions: indices }
             }
             Expr::Not { operand, .. } => Predicate::Not(Box::new(self.lower_expr(operand, context))),
-            Expr::And { operands, .. } => Predicate::And(operands.iter().map(|operand| self.lower_expr(operand, context)).collect()),
-            Expr::Or { operands, .. } => Predicate::Or(operands.iter().map(|operand| self.lower_expr(operand, context)).collect()),
+            Expr::And { operands, .. } => {
+                Predicate::And(operands.iter().map(|operand| self.lower_expr(operand, context)).collect())
+            }
+            Expr::Or { operands, .. } => {
+                Predicate::Or(operands.iter().map(|operand| self.lower_expr(operand, context)).collect())
+            }
         }
     }
 
@@ -696,7 +825,11 @@ impl Lowerer {
                 if self.profile.is_none() {
                     return Predicate::Const(false);
                 }
-                Predicate::Sensor { test: BitTest::AnyOn, moment: Self::moment(context), bits: vec![self.flag_bit(first.text == "bump")] }
+                Predicate::Sensor {
+                    test: BitTest::AnyOn,
+                    moment: Self::moment(context),
+                    bits: vec![self.flag_bit(first.text == "bump")],
+                }
             }
             "forward" if single => {
                 if context == Context::Previous {
@@ -707,21 +840,34 @@ impl Lowerer {
                     );
                     return Predicate::Const(false);
                 }
-                Predicate::Action { actions: self.profile.as_ref().map_or_else(Vec::new, |profile| vec![profile.forward_action_index()]) }
+                Predicate::Action {
+                    actions: self
+                        .profile
+                        .as_ref()
+                        .map_or_else(Vec::new, |profile| vec![profile.forward_action_index()]),
+                }
             }
             "expired" if single => {
                 self.error(
-                    Diagnostic::new(Code::MisplacedExpired, span, "`expired` can only stand alone as an `fsm` rule's condition")
-                        .with_label("not allowed here")
-                        .with_hint("write `expired -> STATE` in a `from` block"),
+                    Diagnostic::new(
+                        Code::MisplacedExpired,
+                        span,
+                        "`expired` can only stand alone as an `fsm` rule's condition",
+                    )
+                    .with_label("not allowed here")
+                    .with_hint("write `expired -> STATE` in a `from` block"),
                 );
                 Predicate::Const(false)
             }
             "prev" => {
                 if context == Context::Previous {
                     self.error(
-                        Diagnostic::new(Code::BadPrev, span, "`prev.` can be used once: only the state before the latest move is kept")
-                            .with_label("`prev.` twice"),
+                        Diagnostic::new(
+                            Code::BadPrev,
+                            span,
+                            "`prev.` can be used once: only the state before the latest move is kept",
+                        )
+                        .with_label("`prev.` twice"),
                     );
                     return Predicate::Const(false);
                 }
@@ -739,7 +885,10 @@ impl Lowerer {
                 self.error(
                     Diagnostic::new(Code::UnreducedSonar, span, "a sonar list is not a truth value")
                         .with_label("a list of bits")
-                        .with_hint(format!("reduce it: `any({0})` or `all({0})`", segments.iter().map(|s| s.text.as_str()).collect::<Vec<_>>().join("."))),
+                        .with_hint(format!(
+                            "reduce it: `any({0})` or `all({0})`",
+                            segments.iter().map(|s| s.text.as_str()).collect::<Vec<_>>().join(".")
+                        )),
                 );
                 Predicate::Const(false)
             }
@@ -751,9 +900,13 @@ impl Lowerer {
                         Some(shifted) => shifted,
                         None => {
                             self.error(
-                                Diagnostic::new(Code::BadPrev, span, format!("`prev.{name}` needs `{name}` to read only the current percepts"))
-                                    .with_label("uses an action or `prev.` already")
-                                    .with_hint("only the state before the latest move is kept, and no earlier action"),
+                                Diagnostic::new(
+                                    Code::BadPrev,
+                                    span,
+                                    format!("`prev.{name}` needs `{name}` to read only the current percepts"),
+                                )
+                                .with_label("uses an action or `prev.` already")
+                                .with_hint("only the state before the latest move is kept, and no earlier action"),
                             );
                             Predicate::Const(false)
                         }
@@ -772,7 +925,8 @@ impl Lowerer {
                 if first.text == "action" {
                     diagnostic = diagnostic.with_hint("test the action with `action == NAME` or `action in { .. }`");
                 } else if diagnostic.hints.is_empty() {
-                    diagnostic = diagnostic.with_hint("define it with `let NAME = ...` or use a percept such as `bump`");
+                    diagnostic =
+                        diagnostic.with_hint("define it with `let NAME = ...` or use a percept such as `bump`");
                 }
                 self.error(diagnostic);
                 Predicate::Const(false)
@@ -799,20 +953,28 @@ impl Lowerer {
         if !profile.sonar.groups.contains_key(&group.text) {
             let groups: Vec<&str> = profile.sonar.groups.keys().map(String::as_str).collect();
             self.error(
-                Diagnostic::new(Code::UnknownSonarGroup, group.span, format!("robot `{}` has no sonar group `{}`", profile.name, group.text))
-                    .with_label("unknown sonar group")
-                    .with_optional_hint(did_you_mean(&group.text, groups.iter().copied()))
-                    .with_hint(format!("its groups: {}", groups.join(", "))),
+                Diagnostic::new(
+                    Code::UnknownSonarGroup,
+                    group.span,
+                    format!("robot `{}` has no sonar group `{}`", profile.name, group.text),
+                )
+                .with_label("unknown sonar group")
+                .with_optional_hint(did_you_mean(&group.text, groups.iter().copied()))
+                .with_hint(format!("its groups: {}", groups.join(", "))),
             );
             ok = false;
         }
         if profile.bin_index(&bin.text).is_none() {
             let bins: Vec<&str> = profile.sonar.bins.iter().map(|bin| bin.name.as_str()).collect();
             self.error(
-                Diagnostic::new(Code::UnknownSonarBin, bin.span, format!("robot `{}` has no sonar bin `{}`", profile.name, bin.text))
-                    .with_label("unknown range bin")
-                    .with_optional_hint(did_you_mean(&bin.text, bins.iter().copied()))
-                    .with_hint(format!("its bins: {}", bins.join(", "))),
+                Diagnostic::new(
+                    Code::UnknownSonarBin,
+                    bin.span,
+                    format!("robot `{}` has no sonar bin `{}`", profile.name, bin.text),
+                )
+                .with_label("unknown range bin")
+                .with_optional_hint(did_you_mean(&bin.text, bins.iter().copied()))
+                .with_hint(format!("its bins: {}", bins.join(", "))),
             );
             ok = false;
         }
@@ -825,9 +987,13 @@ impl Lowerer {
     fn lower_wiring(&mut self, architecture: &ast::Architecture, names: &[&str]) -> Wiring {
         if architecture.wirings.is_empty() {
             self.error(
-                Diagnostic::new(Code::BadWiringCount, architecture.name.span, format!("architecture `{}` has no wiring", architecture.name.text))
-                    .with_label("no `subsumption` or `fsm` block")
-                    .with_hint("add `subsumption { a > b }` or `fsm { start a ... }`"),
+                Diagnostic::new(
+                    Code::BadWiringCount,
+                    architecture.name.span,
+                    format!("architecture `{}` has no wiring", architecture.name.text),
+                )
+                .with_label("no `subsumption` or `fsm` block")
+                .with_hint("add `subsumption { a > b }` or `fsm { start a ... }`"),
             );
         }
         for extra in architecture.wirings.iter().skip(1) {
@@ -879,12 +1045,18 @@ impl Lowerer {
         let Some(chain) = chains.first() else { return Wiring::Subsumption(SubsumptionNetwork { graph }) };
         let mut members: Vec<usize> = Vec::new();
         for name in chain {
-            let Some(index) = self.behavior_reference(name, names, Code::UndeclaredBehavior, "wired behavior") else { continue };
+            let Some(index) = self.behavior_reference(name, names, Code::UndeclaredBehavior, "wired behavior") else {
+                continue;
+            };
             if members.contains(&index) {
                 self.error(
-                    Diagnostic::new(Code::RepeatedInChain, name.span, format!("`{}` appears twice in the chain", name.text))
-                        .with_label("repeated")
-                        .with_hint("each behavior has one place in the priority order"),
+                    Diagnostic::new(
+                        Code::RepeatedInChain,
+                        name.span,
+                        format!("`{}` appears twice in the chain", name.text),
+                    )
+                    .with_label("repeated")
+                    .with_hint("each behavior has one place in the priority order"),
                 );
                 continue;
             }
@@ -892,7 +1064,8 @@ impl Lowerer {
         }
         // The chain lists the highest priority first; build from the bottom up, so that each
         // suppressor takes the line below on its side and the next behavior up on its top.
-        let nodes: Vec<NodeIndex> = members.iter().map(|index| graph.add_node(SubsumptionNode::Behavior(*index))).collect();
+        let nodes: Vec<NodeIndex> =
+            members.iter().map(|index| graph.add_node(SubsumptionNode::Behavior(*index))).collect();
         let motor = graph.add_node(SubsumptionNode::Motor);
         if let Some((lowest, higher)) = nodes.split_last() {
             let mut line = *lowest;
@@ -913,7 +1086,9 @@ impl Lowerer {
         let states: Vec<NodeIndex> = (0..names.len()).map(|index| graph.add_node(FsmNode::Behavior(index))).collect();
         for extra in starts.iter().skip(1) {
             self.error(
-                Diagnostic::new(Code::DuplicateItem, extra.span, "a state machine has one `start`").with_label("second `start`").with_hint("keep one"),
+                Diagnostic::new(Code::DuplicateItem, extra.span, "a state machine has one `start`")
+                    .with_label("second `start`")
+                    .with_hint("keep one"),
             );
         }
         let start = match starts.first() {
@@ -932,9 +1107,13 @@ impl Lowerer {
         for block in blocks {
             if seen_blocks.contains(&block.state.text.as_str()) {
                 self.error(
-                    Diagnostic::new(Code::DuplicateItem, block.state.span, format!("state `{}` has two `from` blocks", block.state.text))
-                        .with_label("second block")
-                        .with_hint("merge their rules into one block, in the order they should be tried"),
+                    Diagnostic::new(
+                        Code::DuplicateItem,
+                        block.state.span,
+                        format!("state `{}` has two `from` blocks", block.state.text),
+                    )
+                    .with_label("second block")
+                    .with_hint("merge their rules into one block, in the order they should be tried"),
                 );
                 continue;
             }
@@ -946,7 +1125,9 @@ impl Lowerer {
             };
             for rule in &block.rules {
                 let guard = match &rule.guard {
-                    Expr::Path { segments, .. } if segments.len() == 1 && segments[0].text == "expired" => Guard::Expired,
+                    Expr::Path { segments, .. } if segments.len() == 1 && segments[0].text == "expired" => {
+                        Guard::Expired
+                    }
                     guard => Guard::When(self.lower_expr(guard, Context::Ordinary)),
                 };
                 let target = self.behavior_reference(&rule.target, names, Code::UnknownState, "target state");
@@ -983,7 +1164,9 @@ fn collect_references(expr: &Expr, references: &mut Vec<String>) {
 fn shift_to_before(predicate: &Predicate) -> Option<Predicate> {
     Some(match predicate {
         Predicate::Const(value) => Predicate::Const(*value),
-        Predicate::Sensor { test, moment: Moment::Now, bits } => Predicate::Sensor { test: *test, moment: Moment::Before, bits: bits.clone() },
+        Predicate::Sensor { test, moment: Moment::Now, bits } => {
+            Predicate::Sensor { test: *test, moment: Moment::Before, bits: bits.clone() }
+        }
         Predicate::Sensor { moment: Moment::Before, .. } | Predicate::Action { .. } => return None,
         Predicate::Not(operand) => Predicate::Not(Box::new(shift_to_before(operand)?)),
         Predicate::And(operands) => Predicate::And(operands.iter().map(shift_to_before).collect::<Option<_>>()?),

@@ -87,9 +87,7 @@ fn syntax_error(error: pest::error::Error<Rule>) -> Diagnostic {
         }
         ErrorVariant::CustomError { message } => (message.clone(), None),
     };
-    Diagnostic::new(Code::SyntaxError, span, message)
-        .with_label("here")
-        .with_optional_hint(hint)
+    Diagnostic::new(Code::SyntaxError, span, message).with_label("here").with_optional_hint(hint)
 }
 
 /// A reader's name for what a grammar rule stands for; `None` for rules a reader never types.
@@ -236,7 +234,9 @@ fn build_behavior(pair: Pair<Rule>) -> Behavior {
                     span,
                     condition: build_expr(item.into_inner().next().expect("applicable condition")),
                 },
-                Rule::history => BehaviorItem::History { span, value: number(item.into_inner().next().expect("history")) },
+                Rule::history => {
+                    BehaviorItem::History { span, value: number(item.into_inner().next().expect("history")) }
+                }
                 Rule::stall_limit => {
                     BehaviorItem::StallLimit { span, value: number(item.into_inner().next().expect("stall limit")) }
                 }

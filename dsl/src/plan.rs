@@ -123,9 +123,15 @@ pub enum BitTest {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Predicate {
     Const(bool),
-    Sensor { test: BitTest, moment: Moment, bits: Vec<usize> },
+    Sensor {
+        test: BitTest,
+        moment: Moment,
+        bits: Vec<usize>,
+    },
     /// The latest action is one of these.
-    Action { actions: Vec<usize> },
+    Action {
+        actions: Vec<usize>,
+    },
     Not(Box<Predicate>),
     And(Vec<Predicate>),
     Or(Vec<Predicate>),
@@ -261,9 +267,11 @@ impl PartialEq for StateMachine {
 fn graphs_equal<N: PartialEq, E: PartialEq>(left: &DiGraph<N, E>, right: &DiGraph<N, E>) -> bool {
     left.node_weights().eq(right.node_weights())
         && left.raw_edges().len() == right.raw_edges().len()
-        && left.raw_edges().iter().zip(right.raw_edges()).all(|(a, b)| {
-            a.source() == b.source() && a.target() == b.target() && a.weight == b.weight
-        })
+        && left
+            .raw_edges()
+            .iter()
+            .zip(right.raw_edges())
+            .all(|(a, b)| a.source() == b.source() && a.target() == b.target() && a.weight == b.weight)
 }
 
 impl Plan {

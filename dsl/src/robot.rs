@@ -110,8 +110,8 @@ pub const MAX_STATE_BITS: usize = 30;
 impl RobotProfile {
     /// Reads and checks a profile. `origin` names the file in any error.
     pub fn from_toml(origin: &str, text: &str) -> Result<RobotProfile, ProfileError> {
-        let profile: RobotProfile =
-            toml::from_str(text).map_err(|error| ProfileError { origin: origin.to_string(), message: error.to_string() })?;
+        let profile: RobotProfile = toml::from_str(text)
+            .map_err(|error| ProfileError { origin: origin.to_string(), message: error.to_string() })?;
         profile.check().map_err(|message| ProfileError { origin: origin.to_string(), message })?;
         Ok(profile)
     }
@@ -136,7 +136,9 @@ impl RobotProfile {
         }
         for (index, action) in self.actions.iter().enumerate() {
             if !action.forward_in.is_finite() || !action.turn_deg.is_finite() || action.forward_in < 0.0 {
-                return Err(format!("field `actions[{index}]` needs a finite, non-negative `forward_in` and a finite `turn_deg`"));
+                return Err(format!(
+                    "field `actions[{index}]` needs a finite, non-negative `forward_in` and a finite `turn_deg`"
+                ));
             }
         }
         if self.action_index(&self.forward_action).is_none() {
@@ -148,16 +150,24 @@ impl RobotProfile {
         let mut previous_max = 0.0;
         for (index, bin) in self.sonar.bins.iter().enumerate() {
             if !(bin.min_in >= previous_max && bin.max_in > bin.min_in && bin.max_in.is_finite()) {
-                return Err(format!("field `sonar.bins[{index}]` must follow the previous bin and have min_in < max_in"));
+                return Err(format!(
+                    "field `sonar.bins[{index}]` must follow the previous bin and have min_in < max_in"
+                ));
             }
             previous_max = bin.max_in;
         }
         if self.state_bit_count() > MAX_STATE_BITS {
-            return Err(format!("the profile has {} state bits; at most {MAX_STATE_BITS} fit a table key", self.state_bit_count()));
+            return Err(format!(
+                "the profile has {} state bits; at most {MAX_STATE_BITS} fit a table key",
+                self.state_bit_count()
+            ));
         }
         for (group, units) in &self.sonar.groups {
             if let Some(unit) = units.iter().find(|unit| **unit >= self.sonar.units.len()) {
-                return Err(format!("field `sonar.groups.{group}` names unit {unit}, but there are {} units", self.sonar.units.len()));
+                return Err(format!(
+                    "field `sonar.groups.{group}` names unit {unit}, but there are {} units",
+                    self.sonar.units.len()
+                ));
             }
         }
         for (index, reduced) in self.reduced_bits.iter().enumerate() {

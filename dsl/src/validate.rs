@@ -13,12 +13,18 @@ pub fn validate(plan: &Plan, provenance: &Provenance) -> Vec<Diagnostic> {
     for (index, behavior) in plan.behaviors.iter().enumerate() {
         if !wired.contains(&index) {
             diagnostics.push(
-                Diagnostic::new(Code::UnwiredBehavior, provenance.behavior_names[index], format!("behavior `{}` is declared but not wired", behavior.name))
-                    .with_label("never gets control")
-                    .with_hint(match plan.wiring {
-                        Wiring::Subsumption(_) => format!("add `{}` to the `subsumption` chain, or remove it", behavior.name),
-                        Wiring::Fsm(_) => format!("add a rule `... -> {}`, or remove it", behavior.name),
-                    }),
+                Diagnostic::new(
+                    Code::UnwiredBehavior,
+                    provenance.behavior_names[index],
+                    format!("behavior `{}` is declared but not wired", behavior.name),
+                )
+                .with_label("never gets control")
+                .with_hint(match plan.wiring {
+                    Wiring::Subsumption(_) => {
+                        format!("add `{}` to the `subsumption` chain, or remove it", behavior.name)
+                    }
+                    Wiring::Fsm(_) => format!("add a rule `... -> {}`, or remove it", behavior.name),
+                }),
             );
         }
     }
@@ -64,8 +70,16 @@ fn wired_behaviors(wiring: &Wiring) -> BTreeSet<usize> {
     }
 }
 
-fn validate_fsm(plan: &Plan, machine: &StateMachine, provenance: &Provenance, wired: &BTreeSet<usize>, diagnostics: &mut Vec<Diagnostic>) {
-    let (Some(start), Some(any)) = (machine.node_of(FsmNode::Behavior(machine.start)), machine.node_of(FsmNode::AnyState)) else {
+fn validate_fsm(
+    plan: &Plan,
+    machine: &StateMachine,
+    provenance: &Provenance,
+    wired: &BTreeSet<usize>,
+    diagnostics: &mut Vec<Diagnostic>,
+) {
+    let (Some(start), Some(any)) =
+        (machine.node_of(FsmNode::Behavior(machine.start)), machine.node_of(FsmNode::AnyState))
+    else {
         return;
     };
     // `from any` rules can fire in every state, so their targets are reachable from the start.
@@ -83,17 +97,25 @@ fn validate_fsm(plan: &Plan, machine: &StateMachine, provenance: &Provenance, wi
         let name = &plan.behaviors[*index].name;
         if !reachable.contains(index) {
             diagnostics.push(
-                Diagnostic::new(Code::UnreachableState, provenance.behavior_names[*index], format!("state `{name}` cannot be reached from `start`"))
-                    .with_label("unreachable")
-                    .with_hint(format!("add a rule `... -> {name}` in a reachable state, or remove it")),
+                Diagnostic::new(
+                    Code::UnreachableState,
+                    provenance.behavior_names[*index],
+                    format!("state `{name}` cannot be reached from `start`"),
+                )
+                .with_label("unreachable")
+                .with_hint(format!("add a rule `... -> {name}` in a reachable state, or remove it")),
             );
         }
         let expires = any_expires || machine.rules_for(*index).iter().any(|(guard, _)| *guard == Guard::Expired);
         if !expires {
             diagnostics.push(
-                Diagnostic::new(Code::NoExpiredRule, provenance.behavior_names[*index], format!("state `{name}` can never give up control when no rule fires"))
-                    .with_label("no `expired` rule")
-                    .with_hint(format!("add `from {name} {{ expired -> STATE }}`")),
+                Diagnostic::new(
+                    Code::NoExpiredRule,
+                    provenance.behavior_names[*index],
+                    format!("state `{name}` can never give up control when no rule fires"),
+                )
+                .with_label("no `expired` rule")
+                .with_hint(format!("add `from {name} {{ expired -> STATE }}`")),
             );
         }
     }

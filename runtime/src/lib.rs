@@ -1,1 +1,16 @@
-pub fn x(){}
+//! The subsume runtime: one 2D simulator of the OBELIX world, shared by every architecture.
+//!
+//! [`world`] reads floor maps, [`body`] a robot's geometry from its profile, [`simulator`]
+//! steps the dynamic state ([`motion`] and [`sensors`] do the geometry, [`coverage`] the area
+//! grid, [`spatial_index`] the broad phase), [`environment`] wraps it for outside use.
+
+pub mod body;
+pub mod coverage;
+pub mod environment;
+pub mod geometry;
+pub mod motion;
+pub mod sensors;
+pub mod simulator;
+pub mod spatial_index;
+pub mod trace;
+pub mod world;

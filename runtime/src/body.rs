@@ -1,0 +1,107 @@
+//! The robot's body as the simulator needs it: geometry read off a robot profile, in inches
+//! and radians. The simulator sees this, never the language.
+
+use crate::geometry::{direction, Vector};
+use subsume_dsl::robot::RobotProfile;
+
+#[derive(Debug, Clone)]
+pub struct RobotBody {
+    pub radius: f32,
+    pub actions: Vec<Motion>,
+    pub forward_action: usize,
+    pub sonars: Vec<SonarMount>,
+    /// Half of the sonar cone, and its cosine.
+    pub cone_half: f32,
+    pub cone_half_cos: f32,
+    /// Range bins, nearest first: `[min, max)` in inches.
+    pub bins: Vec<(f32, f32)>,
+    pub closer_reads_first_bin: bool,
+    pub bump_range: f32,
+    pub bump_half: f32,
+    pub bump_half_cos: f32,
+    pub bump_bit: u32,
+    pub stuck_bit: u32,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Motion {
+    Forward(f32),
+    Turn(f32),
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct SonarMount {
+    /// Where on the rim, from the heading.
+    pub mount: f32,
+    /// Where it looks, from the heading.
+    pub facing: f32,
+}
+
+impl RobotBody {
+    pub fn from_profile(profile: &RobotProfile) -> RobotBody {
+        let cone_half = (profile.sonar.cone_deg as f32 / 2.0).to_radians();
+        let bump_half = (profile.bump.half_angle_deg as f32).to_radians();
+        RobotBody {
+            radius: profile.body.radius_in as f32,
+            actions: profile
+                .actions
+                .iter()
+                .map(|action| {
+                    if action.forward_in > 0.0 {
+                        Motion::Forward(action.forward_in as f32)
+                    } else {
+                        Motion::Turn((action.turn_deg as f32).to_radians())
+                    }
+                })
+                .collect(),
+            forward_action: profile.forward_action_index(),
+            sonars: profile
+                .sonar
+                .units
+                .iter()
+                .map(|unit| SonarMount {
+                    mount: (unit.mount_deg as f32).to_radians(),
+                    facing: (unit.facing_deg as f32).to_radians(),
+                })
+                .collect(),
+            cone_half,
+            cone_half_cos: cone_half.cos(),
+            bins: profile.sonar.bins.iter().map(|bin| (bin.min_in as f32, bin.max_in as f32)).collect(),
+            closer_reads_first_bin: profile.sonar.closer_reads_first_bin,
+            bump_range: profile.bump.range_in as f32,
+            bump_half,
+            bump_half_cos: bump_half.cos(),
+            bump_bit: profile.bump_bit() as u32,
+            stuck_bit: profile.stuck_bit() as u32,
+        }
+    }
+
+    /// The farthest a sonar reads, from its mount on the rim.
+    pub fn sonar_range(&self) -> f32 {
+        self.bins.last().map_or(0.0, |bin| bin.1)
+    }
+
+    /// The longest forward move.
+    pub fn longest_move(&self) -> f32 {
+        self.actions
+            .iter()
+            .map(|motion| match motion {
+                Motion::Forward(length) => *length,
+                Motion::Turn(_) => 0.0,
+            })
+            .fold(0.0, f32::max)
+    }
+
+    /// How far from the centre a static can matter to one step, given the world's box size:
+    /// the sonar's reach, or a forward move that pushes a box its own length ahead.
+    pub fn influence(&self, box_size: f32) -> f32 {
+        let sonar = self.radius + self.sonar_range();
+        let motion = self.radius + 2.0 * self.longest_move() + box_size * std::f32::consts::SQRT_2;
+        sonar.max(motion).max(self.radius + self.bump_range) + 1.0
+    }
+
+    /// The unit vectors of a cone's axis and its two edges for a heading.
+    pub fn cone(&self, angle: f32, half: f32) -> (Vector, [Vector; 2]) {
+        (direction(angle), [direction(angle + half), direction(angle - half)])
+    }
+}

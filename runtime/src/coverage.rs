@@ -1,0 +1,93 @@
+//! The coverage grid: which cells of a fine grid the robot's disk has ever overlapped.
+
+use crate::geometry::{capsule_overlaps, Point};
+use parry2d::bounding_volume::Aabb;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoverageGrid {
+    cell: f32,
+    columns: usize,
+    rows: usize,
+    marked: Vec<u64>,
+    covered: u32,
+    /// Cells newly marked by the latest sweep, reused from step to step.
+    newly: Vec<u32>,
+}
+
+impl CoverageGrid {
+    pub fn new(width: f32, height: f32, cell: f32) -> CoverageGrid {
+        let columns = ((width / cell).ceil() as usize).max(1);
+        let rows = ((height / cell).ceil() as usize).max(1);
+        CoverageGrid {
+            cell,
+            columns,
+            rows,
+            marked: vec![0; (columns * rows).div_ceil(64)],
+            covered: 0,
+            newly: Vec::new(),
+        }
+    }
+
+    /// Forgets every mark, keeping the allocation.
+    pub fn clear(&mut self) {
+        self.marked.iter_mut().for_each(|word| *word = 0);
+        self.covered = 0;
+        self.newly.clear();
+    }
+
+    /// Marks every cell that a disk of `radius` overlaps while moving from `from` to `to`, and
+    /// returns how many of them were not marked before.
+    pub fn sweep(&mut self, from: Point, to: Point, radius: f32) -> u32 {
+        self.newly.clear();
+        let (low_x, high_x) = (from.x.min(to.x) - radius, from.x.max(to.x) + radius);
+        let (low_y, high_y) = (from.y.min(to.y) - radius, from.y.max(to.y) + radius);
+        let first_column = ((low_x / self.cell).floor().max(0.0) as usize).min(self.columns - 1);
+        let last_column = ((high_x / self.cell).floor().max(0.0) as usize).min(self.columns - 1);
+        let first_row = ((low_y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
+        let last_row = ((high_y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
+        for row in first_row..=last_row {
+            for column in first_column..=last_column {
+                let index = row * self.columns + column;
+                let (word, bit) = (index / 64, 1u64 << (index % 64));
+                if self.marked[word] & bit != 0 {
+                    continue;
+                }
+                let cell = Aabb::new(
+                    Point::new(column as f32 * self.cell, row as f32 * self.cell),
+                    Point::new((column + 1) as f32 * self.cell, (row + 1) as f32 * self.cell),
+                );
+                if capsule_overlaps(&cell, from, to, radius) {
+                    self.marked[word] |= bit;
+                    self.covered += 1;
+                    self.newly.push(index as u32);
+                }
+            }
+        }
+        self.newly.len() as u32
+    }
+
+    pub fn covered_cells(&self) -> u32 {
+        self.covered
+    }
+
+    pub fn covered_area(&self) -> f32 {
+        self.covered as f32 * self.cell * self.cell
+    }
+
+    pub fn cell_size(&self) -> f32 {
+        self.cell
+    }
+
+    pub fn columns(&self) -> usize {
+        self.columns
+    }
+
+    /// The cells the latest sweep marked, as row-major indices.
+    pub fn newly_covered(&self) -> &[u32] {
+        &self.newly
+    }
+
+    pub fn is_covered(&self, index: usize) -> bool {
+        self.marked.get(index / 64).is_some_and(|word| word & (1u64 << (index % 64)) != 0)
+    }
+}

@@ -1,0 +1,217 @@
+//! Hand-written geometric queries for the step loop, on parry2d's `Aabb` and nalgebra's
+//! points. Everything in the world is an axis-aligned rectangle or the robot's disk, so these
+//! closed forms replace parry's general per-shape dispatch where speed matters (a slab test
+//! costs about a sixth of parry's per-shape ray cast here); parry itself checks world files and
+//! serves as the oracle in tests.
+
+use nalgebra::{Point2, Vector2};
+use parry2d::bounding_volume::Aabb;
+
+pub type Point = Point2<f32>;
+pub type Vector = Vector2<f32>;
+
+/// A rectangle from its centre and full size.
+pub fn rectangle(center: Point, size: Vector) -> Aabb {
+    Aabb::new(center - size / 2.0, center + size / 2.0)
+}
+
+/// The unit vector at `angle` radians, counter-clockwise from +x.
+pub fn direction(angle: f32) -> Vector {
+    Vector::new(angle.cos(), angle.sin())
+}
+
+/// The nearest point of a rectangle to `point` (the point itself when inside).
+pub fn closest_point(rectangle: &Aabb, point: Point) -> Point {
+    Point::new(point.x.clamp(rectangle.mins.x, rectangle.maxs.x), point.y.clamp(rectangle.mins.y, rectangle.maxs.y))
+}
+
+/// Distance from a point to a rectangle, zero inside.
+pub fn point_distance(rectangle: &Aabb, point: Point) -> f32 {
+    (closest_point(rectangle, point) - point).norm()
+}
+
+/// Slab test: the smallest `t >= 0` with `origin + t * unit` inside the rectangle, if the ray
+/// meets it at all. Zero when the origin is inside.
+pub fn ray_entry(rectangle: &Aabb, origin: Point, unit: Vector) -> Option<f32> {
+    let mut t_in = 0.0f32;
+    let mut t_out = f32::INFINITY;
+    for axis in 0..2 {
+        let (o, d, lo, hi) = (origin[axis], unit[axis], rectangle.mins[axis], rectangle.maxs[axis]);
+        if d.abs() < 1e-12 {
+            if o < lo || o > hi {
+                return None;
+            }
+        } else {
+            let inverse = 1.0 / d;
+            let (mut t1, mut t2) = ((lo - o) * inverse, (hi - o) * inverse);
+            if t1 > t2 {
+                std::mem::swap(&mut t1, &mut t2);
+            }
+            t_in = t_in.max(t1);
+            t_out = t_out.min(t2);
+        }
+    }
+    (t_in <= t_out).then_some(t_in)
+}
+
+/// The distance from `apex` to the nearest point of `rectangle` inside the cone of half-angle
+/// `cos_half` (as its cosine, below 1) around `axis`, if any point lies inside.
+///
+/// Exact for a convex rectangle and a cone narrower than a half-plane: if the rectangle's
+/// nearest point to the apex lies in the cone, that is the answer; otherwise the nearest point
+/// of the intersection lies on one of the cone's two edge rays, where a slab test finds it.
+pub fn cone_distance(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector; 2], cos_half: f32) -> Option<f32> {
+    let nearest = closest_point(rectangle, apex) - apex;
+    let distance = nearest.norm();
+    if distance <= 1e-6 {
+        return Some(0.0);
+    }
+    // A small tolerance keeps an object exactly on the cone's edge inside it.
+    if nearest.dot(&axis) >= (cos_half - 1e-6) * distance {
+        return Some(distance);
+    }
+    let left = ray_entry(rectangle, apex, edges[0]);
+    let right = ray_entry(rectangle, apex, edges[1]);
+    match (left, right) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (Some(a), None) | (None, Some(a)) => Some(a),
+        (None, None) => None,
+    }
+}
+
+/// How far a disk of `radius` at `center` can travel along `unit` before touching
+/// `rectangle`: the entry time of the centre's ray into the rectangle grown by the radius
+/// (a rounded rectangle). `None` when it never touches within `limit`.
+pub fn disk_sweep(rectangle: &Aabb, center: Point, unit: Vector, radius: f32, limit: f32) -> Option<f32> {
+    let wide = Aabb::new(rectangle.mins - Vector::new(radius, 0.0), rectangle.maxs + Vector::new(radius, 0.0));
+    let tall = Aabb::new(rectangle.mins - Vector::new(0.0, radius), rectangle.maxs + Vector::new(0.0, radius));
+    let mut best: Option<f32> = None;
+    let mut consider = |t: Option<f32>| {
+        if let Some(t) = t {
+            if t <= limit && best.is_none_or(|b| t < b) {
+                best = Some(t);
+            }
+        }
+    };
+    consider(ray_entry(&wide, center, unit));
+    consider(ray_entry(&tall, center, unit));
+    for corner in [
+        rectangle.mins,
+        rectangle.maxs,
+        Point::new(rectangle.mins.x, rectangle.maxs.y),
+        Point::new(rectangle.maxs.x, rectangle.mins.y),
+    ] {
+        consider(ray_circle(center, unit, corner, radius));
+    }
+    best
+}
+
+/// How far a rectangle can translate along `unit` before touching `obstacle`.
+pub fn rectangle_sweep(moving: &Aabb, obstacle: &Aabb, unit: Vector, limit: f32) -> Option<f32> {
+    let half = moving.half_extents();
+    let grown = Aabb::new(obstacle.mins - half, obstacle.maxs + half);
+    ray_entry(&grown, moving.center(), unit).filter(|t| *t <= limit)
+}
+
+/// Entry time of a ray into a circle, zero when the origin is inside.
+fn ray_circle(origin: Point, unit: Vector, center: Point, radius: f32) -> Option<f32> {
+    let offset = origin - center;
+    let c = offset.norm_squared() - radius * radius;
+    if c <= 0.0 {
+        return Some(0.0);
+    }
+    let b = offset.dot(&unit);
+    if b > 0.0 {
+        return None;
+    }
+    let discriminant = b * b - c;
+    (discriminant >= 0.0).then(|| (-b - discriminant.sqrt()).max(0.0))
+}
+
+/// Whether a disk of `radius` swept from `from` to `to` (a capsule) overlaps `rectangle`'s interior.
+pub fn capsule_overlaps(rectangle: &Aabb, from: Point, to: Point, radius: f32) -> bool {
+    segment_distance(rectangle, from, to) < radius
+}
+
+/// Distance between a segment and a rectangle, zero when they meet.
+pub fn segment_distance(rectangle: &Aabb, from: Point, to: Point) -> f32 {
+    let span = to - from;
+    let length = span.norm();
+    if length > 0.0 {
+        if let Some(t) = ray_entry(rectangle, from, span / length) {
+            if t <= length {
+                return 0.0;
+            }
+        }
+    }
+    let mut best = point_distance(rectangle, from).min(point_distance(rectangle, to));
+    for corner in [
+        rectangle.mins,
+        rectangle.maxs,
+        Point::new(rectangle.mins.x, rectangle.maxs.y),
+        Point::new(rectangle.maxs.x, rectangle.mins.y),
+    ] {
+        let t = if length > 0.0 { ((corner - from).dot(&span) / (length * length)).clamp(0.0, 1.0) } else { 0.0 };
+        best = best.min((from + span * t - corner).norm());
+    }
+    best
+}
+
+/// Whether two rectangles' interiors overlap (touching edges do not count).
+pub fn rectangles_overlap(a: &Aabb, b: &Aabb) -> bool {
+    a.mins.x < b.maxs.x && b.mins.x < a.maxs.x && a.mins.y < b.maxs.y && b.mins.y < a.maxs.y
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_square_at(x: f32, y: f32) -> Aabb {
+        Aabb::new(Point::new(x, y), Point::new(x + 1.0, y + 1.0))
+    }
+
+    #[test]
+    fn ray_entry_finds_the_near_face() {
+        let square = unit_square_at(5.0, -0.5);
+        assert_eq!(ray_entry(&square, Point::origin(), Vector::x()), Some(5.0));
+        assert_eq!(ray_entry(&square, Point::origin(), -Vector::x()), None);
+        assert_eq!(ray_entry(&square, Point::new(5.5, 0.0), Vector::x()), Some(0.0));
+    }
+
+    #[test]
+    fn disk_sweep_stops_at_contact_including_corners() {
+        let square = unit_square_at(10.0, 0.0);
+        let t = disk_sweep(&square, Point::new(0.0, 0.5), Vector::x(), 2.0, 100.0).unwrap();
+        assert!((t - 8.0).abs() < 1e-5);
+        // Passing just above the corner (1, 1) at height 1 + 1.5: the disk of radius 2 clips it.
+        let t = disk_sweep(&square, Point::new(0.0, 2.5), Vector::x(), 2.0, 100.0).unwrap();
+        let expected = 10.0 - (4.0f32 - 1.5 * 1.5).sqrt();
+        assert!((t - expected).abs() < 1e-4, "{t} vs {expected}");
+        assert_eq!(disk_sweep(&square, Point::new(0.0, 3.5), Vector::x(), 2.0, 100.0), None);
+        assert_eq!(disk_sweep(&square, Point::new(0.0, 0.5), Vector::x(), 2.0, 5.0), None);
+    }
+
+    #[test]
+    fn cone_distance_sees_the_edge_and_not_beyond() {
+        let half = 10f32.to_radians();
+        let axis = Vector::x();
+        let edges = [direction(half), direction(-half)];
+        // A thin wall whose lower end sits exactly on the upper edge ray at x = 20.
+        let edge_y = 20.0 * half.tan();
+        let on_edge = Aabb::new(Point::new(20.0, edge_y), Point::new(21.0, edge_y + 5.0));
+        let seen = cone_distance(&on_edge, Point::origin(), axis, edges, half.cos()).unwrap();
+        assert!((seen - 20.0 / half.cos()).abs() < 1e-3);
+        let outside = Aabb::new(Point::new(20.0, edge_y + 0.1), Point::new(20.3, edge_y + 5.0));
+        assert_eq!(cone_distance(&outside, Point::origin(), axis, edges, half.cos()), None);
+        let ahead = unit_square_at(12.0, -0.5);
+        assert_eq!(cone_distance(&ahead, Point::origin(), axis, edges, half.cos()), Some(12.0));
+    }
+
+    #[test]
+    fn segment_distance_measures_the_gap() {
+        let square = unit_square_at(0.0, 0.0);
+        assert_eq!(segment_distance(&square, Point::new(-1.0, 0.5), Point::new(2.0, 0.5)), 0.0);
+        let gap = segment_distance(&square, Point::new(-1.0, 3.0), Point::new(2.0, 3.0));
+        assert!((gap - 2.0).abs() < 1e-6);
+    }
+}

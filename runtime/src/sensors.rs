@@ -1,0 +1,114 @@
+//! Sensing: the eight sonar cones, the BUMP detector, and the percept they make.
+
+use crate::body::RobotBody;
+use crate::geometry::{cone_distance, direction, point_distance, Point, Vector};
+use crate::world::World;
+use parry2d::bounding_volume::Aabb;
+
+/// The raw percept: one bit per sonar unit and bin (unit-major), then BUMP, then STUCK, in the
+/// robot profile's state encoding.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+pub struct Percept(pub u32);
+
+impl Percept {
+    pub fn bits(self) -> u32 {
+        self.0
+    }
+
+    pub fn is_on(self, bit: u32) -> bool {
+        self.0 & (1 << bit) != 0
+    }
+}
+
+/// What one sonar unit reads: the index of its range bin, or `None` when nothing is in range.
+pub fn sonar_reading(body: &RobotBody, distance: Option<f32>) -> Option<usize> {
+    let distance = distance?;
+    if let Some(first) = body.bins.first() {
+        if distance < first.0 {
+            return body.closer_reads_first_bin.then_some(0);
+        }
+    }
+    body.bins.iter().position(|(min, max)| distance >= *min && distance < *max)
+}
+
+/// The most shapes kept on the stack for one step's sensing; beyond it, sensing falls back to
+/// reading the shapes in place, which gives the same result more slowly.
+const NEARBY_CAPACITY: usize = 64;
+
+/// The nearest surface inside a cone among `shapes`, if closer than `range`.
+fn nearest_in_cone<'a>(
+    shapes: impl Iterator<Item = &'a Aabb>,
+    apex: Point,
+    cone: (Vector, [Vector; 2]),
+    cos_half: f32,
+    range: f32,
+) -> Option<f32> {
+    let mut best: Option<f32> = None;
+    for shape in shapes {
+        let limit = best.unwrap_or(range);
+        if point_distance(shape, apex) >= limit {
+            continue;
+        }
+        if let Some(distance) = cone_distance(shape, apex, cone.0, cone.1, cos_half) {
+            if distance < limit {
+                best = Some(distance);
+            }
+        }
+    }
+    best
+}
+
+/// The full percept of a robot at `position` with `heading`, given whether its latest forward
+/// move was blocked.
+pub fn sense(world: &World, body: &RobotBody, position: Point, heading: f32, boxes: &[Point], stuck: bool) -> Percept {
+    // Gather once the shapes any sensor can reach from here, so that each of the nine cones
+    // looks at a handful of shapes rather than the whole neighbourhood.
+    let reach = body.radius + body.sonar_range().max(body.bump_range);
+    let mut nearby = [Aabb::new_invalid(); NEARBY_CAPACITY];
+    let mut count = 0usize;
+    let mut overflow = false;
+    let statics = world.index.near(position).iter().map(|index| world.statics[*index as usize]);
+    for shape in statics.chain(boxes.iter().map(|center| world.box_shape(*center))) {
+        if point_distance(&shape, position) < reach {
+            if count == NEARBY_CAPACITY {
+                overflow = true;
+                break;
+            }
+            nearby[count] = shape;
+            count += 1;
+        }
+    }
+    let all_shapes: Vec<Aabb>;
+    let shapes: &[Aabb] = if overflow {
+        all_shapes = world
+            .index
+            .near(position)
+            .iter()
+            .map(|index| world.statics[*index as usize])
+            .chain(boxes.iter().map(|center| world.box_shape(*center)))
+            .collect();
+        &all_shapes
+    } else {
+        &nearby[..count]
+    };
+    let bins = body.bins.len() as u32;
+    let range = body.sonar_range();
+    let mut bits = 0u32;
+    for (unit, sonar) in body.sonars.iter().enumerate() {
+        let apex = position + direction(heading + sonar.mount) * body.radius;
+        let cone = body.cone(heading + sonar.facing, body.cone_half);
+        let distance = nearest_in_cone(shapes.iter(), apex, cone, body.cone_half_cos, range);
+        if let Some(bin) = sonar_reading(body, distance) {
+            bits |= 1 << (unit as u32 * bins + bin as u32);
+        }
+    }
+    let bump_cone = body.cone(heading, body.bump_half);
+    let bump_reach = body.radius + body.bump_range;
+    if nearest_in_cone(shapes.iter(), position, bump_cone, body.bump_half_cos, bump_reach).is_some() {
+        bits |= 1 << body.bump_bit;
+    }
+    if stuck {
+        bits |= 1 << body.stuck_bit;
+    }
+    Percept(bits)
+}

@@ -1,0 +1,319 @@
+//! World files: the static floor map (arena, walls, fixed obstacles, boxes, start pose), read
+//! from TOML and checked before anything runs. A broken file is named with the field at fault.
+
+use crate::body::RobotBody;
+use crate::geometry::{rectangle, rectangles_overlap, Point, Vector};
+use crate::spatial_index::SpatialIndex;
+use parry2d::bounding_volume::{Aabb, BoundingVolume};
+use parry2d::math::Isometry;
+use parry2d::shape::{Ball, Cuboid};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The world file as written. Lengths are in `units`; angles in degrees.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldFile {
+    pub name: String,
+    /// `in`, `ft`, `cm` or `m`; everything is converted to inches on load.
+    pub units: Units,
+    pub arena: ArenaFile,
+    pub start: StartFile,
+    /// Side of the coverage grid's square cells.
+    pub coverage_cell: f64,
+    /// Side of every (square) box; [MC91]'s boxes are about one cubic foot.
+    pub box_size: f64,
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleFile>,
+    #[serde(default)]
+    pub boxes: Vec<BoxFile>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Units {
+    In,
+    Ft,
+    Cm,
+    M,
+}
+
+impl Units {
+    pub fn inches(self) -> f64 {
+        match self {
+            Units::In => 1.0,
+            Units::Ft => 12.0,
+            Units::Cm => 1.0 / 2.54,
+            Units::M => 100.0 / 2.54,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArenaFile {
+    pub width: f64,
+    pub height: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartFile {
+    pub position: [f64; 2],
+    /// A heading in degrees, or `"random"`: drawn uniformly from the seed at every reset.
+    pub heading: HeadingFile,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum HeadingFile {
+    Degrees(f64),
+    Random(RandomWord),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RandomWord {
+    Random,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleFile {
+    pub center: [f64; 2],
+    pub size: [f64; 2],
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxFile {
+    pub center: [f64; 2],
+}
+
+/// A world that failed to load: which file, which field, what was expected.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldError {
+    pub file: String,
+    pub field: String,
+    pub message: String,
+}
+
+impl std::fmt::Display for WorldError {
+    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.field.is_empty() {
+            write!(formatter, "{}: {}", self.file, self.message)
+        } else {
+            write!(formatter, "{}: field `{}`: {}", self.file, self.field, self.message)
+        }
+    }
+}
+
+impl std::error::Error for WorldError {}
+
+/// The start heading of every trial.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StartHeading {
+    Fixed(f32),
+    Random,
+}
+
+/// The static part of a simulation, in inches: what never moves. Built once, shared by every
+/// trial and every thread.
+#[derive(Debug, Clone)]
+pub struct World {
+    pub name: String,
+    pub width: f32,
+    pub height: f32,
+    /// Walls first (four, just outside the arena), then the fixed obstacles of the file.
+    pub statics: Vec<Aabb>,
+    pub wall_count: usize,
+    pub start_position: Point,
+    pub start_heading: StartHeading,
+    pub box_size: f32,
+    pub box_starts: Vec<Point>,
+    pub coverage_cell: f32,
+    /// Which statics can matter near each point, for the step loop.
+    pub index: SpatialIndex,
+}
+
+impl World {
+    /// Reads a world file from disk.
+    pub fn load(path: &Path, body: &RobotBody) -> Result<World, WorldError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|error| WorldError {
+            file: file.clone(),
+            field: String::new(),
+            message: error.to_string(),
+        })?;
+        World::from_toml(&file, &text, body)
+    }
+
+    /// Parses and checks a world. `file` names the source in errors.
+    pub fn from_toml(file: &str, text: &str, body: &RobotBody) -> Result<World, WorldError> {
+        let parsed: WorldFile = toml::from_str(text).map_err(|error| WorldError {
+            file: file.to_string(),
+            field: error.span().map(|span| field_at(text, span.start)).unwrap_or_default(),
+            message: error.message().to_string(),
+        })?;
+        World::from_file(file, &parsed, body)
+    }
+
+    pub fn from_file(file: &str, world: &WorldFile, body: &RobotBody) -> Result<World, WorldError> {
+        let fail = |field: String, message: String| WorldError { file: file.to_string(), field, message };
+        let scale = world.units.inches();
+        let positive = |field: &str, value: f64| -> Result<f32, WorldError> {
+            if value.is_finite() && value > 0.0 && value * scale < 1e6 {
+                Ok((value * scale) as f32)
+            } else {
+                Err(fail(field.to_string(), format!("expected a positive length below 1e6 in, found {value}")))
+            }
+        };
+        let coordinate = |field: &str, value: f64| -> Result<f32, WorldError> {
+            if value.is_finite() && value.abs() * scale < 1e6 {
+                Ok((value * scale) as f32)
+            } else {
+                Err(fail(field.to_string(), format!("expected a finite coordinate, found {value}")))
+            }
+        };
+        let width = positive("arena.width", world.arena.width)?;
+        let height = positive("arena.height", world.arena.height)?;
+        let coverage_cell = positive("coverage_cell", world.coverage_cell)?;
+        if (width / coverage_cell) as f64 * (height / coverage_cell) as f64 > 5e7 {
+            return Err(fail("coverage_cell".into(), "the coverage grid would exceed 50 million cells".into()));
+        }
+        let box_size = positive("box_size", world.box_size)?;
+        let arena = Aabb::new(Point::origin(), Point::new(width, height));
+        let thickness = 12.0;
+        let mut statics = vec![
+            Aabb::new(Point::new(-thickness, -thickness), Point::new(0.0, height + thickness)),
+            Aabb::new(Point::new(width, -thickness), Point::new(width + thickness, height + thickness)),
+            Aabb::new(Point::new(0.0, -thickness), Point::new(width, 0.0)),
+            Aabb::new(Point::new(0.0, height), Point::new(width, height + thickness)),
+        ];
+        let wall_count = statics.len();
+        for (index, obstacle) in world.obstacles.iter().enumerate() {
+            let field = format!("obstacles[{index}]");
+            let center = Point::new(
+                coordinate(&format!("{field}.center"), obstacle.center[0])?,
+                coordinate(&format!("{field}.center"), obstacle.center[1])?,
+            );
+            let size = Vector::new(
+                positive(&format!("{field}.size"), obstacle.size[0])?,
+                positive(&format!("{field}.size"), obstacle.size[1])?,
+            );
+            let shape = rectangle(center, size);
+            if !arena.intersects(&shape) {
+                return Err(fail(format!("{field}.center"), "the obstacle lies wholly outside the arena".into()));
+            }
+            statics.push(shape);
+        }
+        let start_position = Point::new(
+            coordinate("start.position", world.start.position[0])?,
+            coordinate("start.position", world.start.position[1])?,
+        );
+        let start_heading = match world.start.heading {
+            HeadingFile::Degrees(degrees) if degrees.is_finite() => StartHeading::Fixed((degrees as f32).to_radians()),
+            HeadingFile::Degrees(degrees) => {
+                return Err(fail("start.heading".into(), format!("expected degrees or \"random\", found {degrees}")))
+            }
+            HeadingFile::Random(_) => StartHeading::Random,
+        };
+        let robot = Ball::new(body.radius);
+        let robot_pose = Isometry::translation(start_position.x, start_position.y);
+        let inside = |aabb: &Aabb| arena.contains(aabb);
+        let robot_box =
+            Aabb::new(start_position - Vector::repeat(body.radius), start_position + Vector::repeat(body.radius));
+        if !inside(&robot_box) {
+            return Err(fail("start.position".into(), "the robot's disk does not fit inside the arena there".into()));
+        }
+        for (index, obstacle) in statics.iter().enumerate().skip(wall_count) {
+            if overlaps_disk(obstacle, &robot, &robot_pose) {
+                return Err(fail(
+                    "start.position".into(),
+                    format!("the robot's disk at the start overlaps obstacles[{}]", index - wall_count),
+                ));
+            }
+        }
+        let mut box_starts = Vec::with_capacity(world.boxes.len());
+        let mut box_shapes: Vec<Aabb> = Vec::with_capacity(world.boxes.len());
+        for (index, placed) in world.boxes.iter().enumerate() {
+            let field = format!("boxes[{index}].center");
+            let center = Point::new(coordinate(&field, placed.center[0])?, coordinate(&field, placed.center[1])?);
+            let shape = rectangle(center, Vector::repeat(box_size));
+            if !inside(&shape) {
+                return Err(fail(field, "the box does not fit inside the arena there".into()));
+            }
+            if let Some(obstacle) =
+                statics.iter().skip(wall_count).position(|obstacle| rectangles_overlap(obstacle, &shape))
+            {
+                return Err(fail(field, format!("the box overlaps obstacles[{obstacle}]")));
+            }
+            if let Some(other) = box_shapes.iter().position(|other| rectangles_overlap(other, &shape)) {
+                return Err(fail(field, format!("the box overlaps boxes[{other}]")));
+            }
+            if overlaps_disk(&shape, &robot, &robot_pose) {
+                return Err(fail(field, "the box overlaps the robot's start position".into()));
+            }
+            box_shapes.push(shape);
+            box_starts.push(center);
+        }
+        let index = SpatialIndex::build(&statics, width, height, body.influence(box_size));
+        Ok(World {
+            name: world.name.clone(),
+            width,
+            height,
+            statics,
+            wall_count,
+            start_position,
+            start_heading,
+            box_size,
+            box_starts,
+            coverage_cell,
+            index,
+        })
+    }
+
+    /// The fixed obstacles of the file, without the walls.
+    pub fn obstacles(&self) -> &[Aabb] {
+        &self.statics[self.wall_count..]
+    }
+
+    pub fn box_shape(&self, center: Point) -> Aabb {
+        rectangle(center, Vector::repeat(self.box_size))
+    }
+}
+
+/// Parry's exact disk-against-cuboid test, used where correctness matters more than speed.
+pub fn overlaps_disk(rectangle: &Aabb, disk: &Ball, disk_pose: &Isometry<f32>) -> bool {
+    let half = rectangle.half_extents();
+    let center = rectangle.center();
+    // Shrunk by a ten-thousandth of an inch so that touching is not overlapping.
+    let cuboid = Cuboid::new(half.map(|h| (h - 1e-4).max(h * 0.5)));
+    let pose = Isometry::translation(center.x, center.y);
+    parry2d::query::intersection_test(disk_pose, disk, &pose, &cuboid).unwrap_or(false)
+}
+
+/// The dotted key whose value starts nearest before `offset`, for naming a field in a TOML error.
+fn field_at(text: &str, offset: usize) -> String {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = &text[..offset];
+    let mut table = String::new();
+    let mut key = String::new();
+    for line in before.lines() {
+        let line = line.trim();
+        if line.starts_with('[') {
+            table = line.trim_matches(|c| c == '[' || c == ']').to_string();
+            key.clear();
+        } else if let Some((name, _)) = line.split_once('=') {
+            key = name.trim().to_string();
+        }
+    }
+    match (table.is_empty(), key.is_empty()) {
+        (true, _) => key,
+        (false, true) => table,
+        (false, false) => format!("{table}.{key}"),
+    }
+}

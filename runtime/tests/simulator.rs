@@ -1,0 +1,256 @@
+//! The simulator against hand-placed scenes, and its invariants over random worlds.
+
+use parry2d::bounding_volume::BoundingVolume;
+use proptest::prelude::*;
+use rand::SeedableRng;
+use rand_pcg::Pcg64Mcg;
+use subsume_dsl::robot::ProfileLibrary;
+use subsume_runtime::body::RobotBody;
+use subsume_runtime::geometry::{direction, point_distance, rectangles_overlap, Point};
+use subsume_runtime::motion::SKIN;
+use subsume_runtime::simulator::{reset, step, SimState};
+use subsume_runtime::world::World;
+
+const FORWARD: usize = 0;
+const LEFT45: usize = 3;
+
+fn body() -> RobotBody {
+    RobotBody::from_profile(&ProfileLibrary::default().find("obelix").unwrap().unwrap())
+}
+
+/// A 200 x 200 in room with the robot at (100, 100) facing +x, plus the given TOML items.
+fn scene(items: &str) -> (World, RobotBody) {
+    let body = body();
+    let text = format!(
+        "name = \"scene\"\nunits = \"in\"\ncoverage_cell = 2.0\nbox_size = 12.0\n\
+         [arena]\nwidth = 200.0\nheight = 200.0\n[start]\nposition = [100.0, 100.0]\nheading = 0.0\n{items}"
+    );
+    (World::from_toml("scene.toml", &text, &body).unwrap(), body)
+}
+
+fn start(world: &World, body: &RobotBody) -> SimState {
+    reset(world, body, &mut Pcg64Mcg::seed_from_u64(1), None)
+}
+
+/// A wall-like obstacle whose near face is `gap` inches ahead of sonar unit `unit`'s mount.
+fn obstacle_ahead_of_unit(body: &RobotBody, unit: usize, gap: f32) -> String {
+    let mount = direction(body.sonars[unit].mount) * body.radius;
+    let face = 100.0 + mount.x + gap;
+    format!("[[obstacles]]\ncenter = [{}, {}]\nsize = [2.0, 4.0]\n", face + 1.0, 100.0 + mount.y)
+}
+
+/// Unit `unit`'s reading: 0 none, 1 near, 2 far.
+fn reading(state: &SimState, unit: u32) -> u32 {
+    (state.percept.bits() >> (2 * unit)) & 0b11
+}
+
+#[test]
+fn each_bin_boundary_reads_as_documented() {
+    let body = body();
+    for (gap, expected) in [(3.0, 1), (8.9, 1), (9.0, 1), (17.9, 1), (18.05, 2), (29.9, 2), (30.05, 0), (40.0, 0)] {
+        let (world, body) = scene(&obstacle_ahead_of_unit(&body, 3, gap));
+        let state = start(&world, &body);
+        assert_eq!(reading(&state, 3), expected, "gap {gap}");
+    }
+}
+
+#[test]
+fn every_sonar_sees_what_is_in_front_of_it_only() {
+    let body = body();
+    // A small post straight along each unit's facing, 12 in from its mount.
+    for unit in 0..8 {
+        let sonar = body.sonars[unit];
+        let apex = Point::new(100.0, 100.0) + direction(sonar.mount) * body.radius;
+        let post = apex + direction(sonar.facing) * 13.0;
+        let (world, body) = scene(&format!("[[obstacles]]\ncenter = [{}, {}]\nsize = [2.0, 2.0]\n", post.x, post.y));
+        let state = start(&world, &body);
+        assert_eq!(reading(&state, unit as u32), 1, "unit {unit} should read near");
+        // Units facing elsewhere do not see a post that sits in another cone only.
+        let opposite = (0..8).filter(|other| body.sonars[*other].facing == -sonar.facing && sonar.facing != 0.0);
+        for other in opposite {
+            assert_eq!(reading(&state, other as u32), 0, "unit {other} should not see unit {unit}'s post");
+        }
+    }
+}
+
+#[test]
+fn an_object_on_the_cone_edge_is_seen_and_one_just_outside_is_not() {
+    let body = body();
+    let sonar = body.sonars[7];
+    let apex = Point::new(100.0, 100.0) + direction(sonar.mount) * body.radius;
+    // Unit 7 faces +y; its cone's edge runs at 90 - 10 degrees. A thin vertical post whose
+    // corner touches the edge ray at 20 in is seen; moved 0.2 in outward, it is not.
+    let along = apex + direction(sonar.facing - body.cone_half) * 20.0;
+    for (offset, seen) in [(-0.001f32, true), (0.2, false)] {
+        let left = along.x + offset;
+        let items = format!("[[obstacles]]\ncenter = [{}, {}]\nsize = [1.0, 1.0]\n", left + 0.5, along.y + 0.5);
+        let (world, body) = scene(&items);
+        let state = start(&world, &body);
+        assert_eq!(reading(&state, 7) != 0, seen, "offset {offset}");
+    }
+}
+
+#[test]
+fn bump_feels_four_inches_ahead_of_the_rim() {
+    for (gap, expected) in [(0.5, true), (3.9, true), (4.1, false)] {
+        let front = 100.0 + 6.0 + gap;
+        let (world, body) = scene(&format!("[[obstacles]]\ncenter = [{}, 100.0]\nsize = [2.0, 20.0]\n", front + 1.0));
+        let state = start(&world, &body);
+        assert_eq!(state.percept.is_on(body.bump_bit), expected, "gap {gap}");
+    }
+}
+
+#[test]
+fn a_forward_move_into_a_wall_is_stuck_and_stops_at_the_wall() {
+    let (world, body) = scene("[[obstacles]]\ncenter = [112.0, 100.0]\nsize = [2.0, 40.0]\n");
+    let mut state = start(&world, &body);
+    let outcome = step(&world, &body, &mut state, FORWARD);
+    assert!(outcome.stuck && state.percept.is_on(body.stuck_bit));
+    assert!((outcome.distance - (5.0 - SKIN)).abs() < 1e-3, "{}", outcome.distance);
+    let again = step(&world, &body, &mut state, FORWARD);
+    assert!(again.stuck && !again.moved);
+    let turned = step(&world, &body, &mut state, LEFT45);
+    assert!(!turned.stuck && !state.percept.is_on(body.stuck_bit), "a turn clears STUCK");
+}
+
+#[test]
+fn a_pushed_box_moves_by_the_step_and_never_into_a_wall() {
+    let (world, body) = scene("[[boxes]]\ncenter = [112.5, 100.0]\n");
+    let mut state = start(&world, &body);
+    let outcome = step(&world, &body, &mut state, FORWARD);
+    assert!(!outcome.stuck);
+    assert_eq!(outcome.touched_box, Some(0));
+    assert!(outcome.new_touch);
+    let (_, shift) = outcome.pushed_box.unwrap();
+    assert!((outcome.distance - 12.0).abs() < 1e-4);
+    // The robot met the box after 0.5 - SKIN in, so the box moved the rest of the step.
+    assert!((shift - (12.0 - 0.5 + SKIN)).abs() < 1e-3, "{shift}");
+    let second = step(&world, &body, &mut state, FORWARD);
+    assert!(!second.new_touch, "pushing on is the same touch");
+    // A box against a wall: the robot is stuck and the box does not move.
+    let (world, body) =
+        scene("[[boxes]]\ncenter = [112.5, 100.0]\n[[obstacles]]\ncenter = [119.5, 100.0]\nsize = [2.0, 40.0]\n");
+    let mut state = start(&world, &body);
+    let outcome = step(&world, &body, &mut state, FORWARD);
+    assert!(outcome.stuck);
+    assert!(outcome.pushed_box.is_none_or(|(_, shift)| shift < 1e-3));
+    assert!(state.boxes[0].x + 6.0 <= 118.5 + 1e-4);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_trajectory() {
+    let body = body();
+    let world =
+        World::load(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../worlds/original.toml")), &body)
+            .unwrap();
+    let run = |seed: u64| {
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        let mut state = reset(&world, &body, &mut rng, None);
+        let mut poses = Vec::new();
+        for index in 0..300 {
+            let action = if index % 7 < 4 { FORWARD } else { 1 + index % 4 };
+            step(&world, &body, &mut state, action);
+            poses.push((state.position, state.heading, state.boxes.clone()));
+        }
+        poses
+    };
+    assert_eq!(run(5), run(5));
+    assert_ne!(run(5), run(6));
+}
+
+#[test]
+fn the_shipped_worlds_load_and_broken_ones_name_the_field() {
+    let body = body();
+    for name in ["original", "cluttered", "sparse"] {
+        let path = format!("{}/../worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        World::load(std::path::Path::new(&path), &body).unwrap_or_else(|error| panic!("{error}"));
+    }
+    let good = std::fs::read_to_string(format!("{}/../worlds/original.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let cases = [
+        (good.replace("coverage_cell", "coverage_cel"), "coverage_cel"),
+        (good.replace("width = 144.0", "width = -144.0"), "arena.width"),
+        (good.replace("position = [24.0, 24.0]", "position = [48.0, 108.0]"), "start.position"),
+        (good.replace("center = [72.0, 48.0]", "center = [120.0, 36.0]"), "boxes[0].center"),
+        (good.replace("heading = \"random\"", "heading = \"north\""), "start.heading"),
+    ];
+    for (text, field) in cases {
+        let error = World::from_toml("broken.toml", &text, &body).unwrap_err();
+        let message = error.to_string();
+        assert!(message.contains("broken.toml") && message.contains(field), "{message} should name `{field}`");
+    }
+}
+
+fn random_world(seed: u64, obstacles: usize, boxes: usize) -> Option<World> {
+    use rand::Rng;
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    let (width, height) = (rng.random_range(80.0..300.0f32), rng.random_range(80.0..300.0f32));
+    let mut text = format!(
+        "name = \"random\"\nunits = \"in\"\ncoverage_cell = 3.0\nbox_size = 12.0\n[arena]\nwidth = {width}\nheight = {height}\n\
+         [start]\nposition = [{}, {}]\nheading = \"random\"\n",
+        width / 2.0,
+        height / 2.0
+    );
+    for _ in 0..obstacles {
+        let (x, y) = (rng.random_range(0.0..width), rng.random_range(0.0..height));
+        let (w, h) = (rng.random_range(2.0..40.0f32), rng.random_range(2.0..40.0f32));
+        if (x - width / 2.0).abs() < w / 2.0 + 7.0 && (y - height / 2.0).abs() < h / 2.0 + 7.0 {
+            continue;
+        }
+        text.push_str(&format!("[[obstacles]]\ncenter = [{x}, {y}]\nsize = [{w}, {h}]\n"));
+    }
+    let partial = World::from_toml("random.toml", &text, &body()).ok()?;
+    for _ in 0..boxes {
+        let (x, y) = (rng.random_range(6.5..width - 6.5), rng.random_range(6.5..height - 6.5));
+        let candidate = format!("{text}[[boxes]]\ncenter = [{x}, {y}]\n");
+        if World::from_toml("random.toml", &candidate, &body()).is_ok() {
+            text = candidate;
+        }
+    }
+    let _ = partial;
+    World::from_toml("random.toml", &text, &body()).ok()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn nothing_ever_overlaps_and_distance_and_coverage_add_up(
+        seed in any::<u64>(),
+        obstacles in 0usize..12,
+        boxes in 0usize..10,
+        actions in proptest::collection::vec(prop_oneof![4 => Just(0usize), 1 => 1usize..5], 50..300),
+    ) {
+        let Some(world) = random_world(seed, obstacles, boxes) else { return Ok(()) };
+        let body = body();
+        let mut state = reset(&world, &body, &mut Pcg64Mcg::seed_from_u64(seed), None);
+        let mut travelled = 0.0f64;
+        let mut covered = state.coverage.covered_cells();
+        for action in actions {
+            let before = state.position;
+            let outcome = step(&world, &body, &mut state, action);
+            let moved = (state.position - before).norm();
+            prop_assert!((moved - outcome.distance).abs() < 1e-3);
+            travelled += f64::from(outcome.distance);
+            prop_assert_eq!(state.coverage.covered_cells(), covered + outcome.newly_covered_cells);
+            covered = state.coverage.covered_cells();
+            for shape in &world.statics {
+                prop_assert!(point_distance(shape, state.position) >= body.radius - 1e-3, "robot inside a static");
+            }
+            for (index, center) in state.boxes.iter().enumerate() {
+                let shape = world.box_shape(*center);
+                prop_assert!(point_distance(&shape, state.position) >= body.radius - 1e-3, "robot inside box {}", index);
+                for other in &world.statics {
+                    prop_assert!(!rectangles_overlap(&shape.tightened(1e-3), other), "box {} inside a static", index);
+                }
+                for (other_index, other) in state.boxes.iter().enumerate() {
+                    if other_index != index {
+                        prop_assert!(!rectangles_overlap(&shape.tightened(1e-3), &world.box_shape(*other)), "boxes overlap");
+                    }
+                }
+            }
+        }
+        let _ = travelled;
+        let cell = world.coverage_cell;
+        prop_assert!((state.coverage.covered_area() - covered as f32 * cell * cell).abs() < 1e-2);
+    }
+}

@@ -1,0 +1,64 @@
+//! `subsume render WORLD.toml -o FILE.svg|png [--trace FILE.json]`
+
+use crate::inputs::{load_body, load_world};
+use crate::output::write_file;
+use crate::pictures::{encode_for_path, map::map_svg};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use subsume_runtime::trace::Trace;
+
+#[derive(clap::Args)]
+pub struct RenderArguments {
+    /// A world file (`.toml`).
+    pub world: PathBuf,
+    /// The picture to write: `.svg`, or `.png`.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// A trace written by `subsume run --trace`: adds the paths and the coverage grid.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Which trial of the trace to draw (from 1); the last one by default.
+    #[arg(long)]
+    pub trial: Option<usize>,
+    /// The robot profile whose body and sonars are drawn.
+    #[arg(long, default_value = "obelix")]
+    pub robot: String,
+    /// Overwrite the picture if it exists.
+    #[arg(long)]
+    pub force: bool,
+}
+
+pub fn run(arguments: &RenderArguments) -> Result<ExitCode, String> {
+    let body = load_body(&arguments.robot, &arguments.world)?;
+    let world = load_world(&arguments.world, &body)?;
+    let trace = match &arguments.trace {
+        Some(path) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+            Some(Trace::from_json(&path.display().to_string(), &text)?)
+        }
+        None => None,
+    };
+    let title;
+    let trial = match &trace {
+        Some(trace) => {
+            if trace.trials.is_empty() {
+                return Err(format!("{}: the trace holds no trial", arguments.trace.as_ref().unwrap().display()));
+            }
+            let number = arguments.trial.unwrap_or(trace.trials.len());
+            let Some(trial) = number.checked_sub(1).and_then(|index| trace.trials.get(index)) else {
+                return Err(format!("--trial {number}: the trace has trials 1 to {}", trace.trials.len()));
+            };
+            title = format!("{} on {}, trial {number} of {}", trace.architecture, world.name, trace.trials.len());
+            Some((trial, trace.coverage_cell_in, trace.coverage_columns))
+        }
+        None => {
+            title = format!("{} ({:.0} x {:.0} in)", world.name, world.width, world.height);
+            None
+        }
+    };
+    let svg = map_svg(&world, &body, trial, &title);
+    write_file(&arguments.output, &encode_for_path(&svg, &arguments.output)?, arguments.force)?;
+    eprintln!("wrote {}", arguments.output.display());
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,39 @@
+//! Writing the user's files safely: atomically (a temporary file renamed into place), and
+//! never over an existing file unless the user said `--force`.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Writes `bytes` to `path`. Without `force`, an existing file is left untouched and reported.
+pub fn write_file(path: &Path, bytes: &[u8], force: bool) -> Result<(), String> {
+    if !force && path.exists() {
+        return Err(format!("{} already exists; pass --force to overwrite it", path.display()));
+    }
+    let directory = path.parent().filter(|parent| !parent.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(directory).map_err(|error| format!("cannot create {}: {error}", directory.display()))?;
+    let temporary = temporary_path(path);
+    let written = (|| -> std::io::Result<()> {
+        let mut file = std::fs::File::create(&temporary)?;
+        file.write_all(bytes)?;
+        file.sync_all()
+    })();
+    if let Err(error) = written {
+        let _ = std::fs::remove_file(&temporary);
+        return Err(format!("cannot write {}: {error}", path.display()));
+    }
+    let placed = if force {
+        std::fs::rename(&temporary, path)
+    } else {
+        // A hard link fails if the target appeared meanwhile, so a racing writer is not clobbered.
+        std::fs::hard_link(&temporary, path).and_then(|()| std::fs::remove_file(&temporary))
+    };
+    placed.map_err(|error| {
+        let _ = std::fs::remove_file(&temporary);
+        format!("cannot write {}: {error}", path.display())
+    })
+}
+
+fn temporary_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|name| name.to_string_lossy().to_string()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
