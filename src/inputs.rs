@@ -36,8 +36,12 @@ pub fn stderr_colour() -> Colour {
 
 /// Prints every diagnostic of a compiled file to standard error.
 pub fn print_diagnostics(source: &SourceFile, compiled: &Compiled) {
+    print_diagnostics_of(source, &compiled.diagnostics);
+}
+
+pub fn print_diagnostics_of(source: &SourceFile, diagnostics: &[subsume_dsl::diagnostic::Diagnostic]) {
     let colour = stderr_colour();
-    for diagnostic in &compiled.diagnostics {
+    for diagnostic in diagnostics {
         eprintln!("{}\n", render(diagnostic, source, colour));
     }
 }

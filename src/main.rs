@@ -4,6 +4,7 @@ mod commands;
 mod inputs;
 mod output;
 mod pictures;
+mod report_text;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -23,6 +24,8 @@ enum Command {
     Compile(commands::compile::CompileArguments),
     /// Draw a world map as SVG or PNG, with a run's trace if given.
     Render(commands::render::RenderArguments),
+    /// Run an architecture in a world: trials of moves, learning, measures.
+    Run(commands::run::RunArguments),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +34,7 @@ fn main() -> ExitCode {
         Command::Check(arguments) => commands::check::run(&arguments),
         Command::Compile(arguments) => commands::compile::run(&arguments),
         Command::Render(arguments) => commands::render::run(&arguments),
+        Command::Run(arguments) => commands::run::run(&arguments),
     };
     match result {
         Ok(code) => code,

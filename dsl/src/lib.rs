@@ -9,6 +9,7 @@ pub mod ast;
 pub mod diagnostic;
 pub mod emit;
 pub mod lower;
+pub mod overrides;
 pub mod parse;
 pub mod plan;
 pub mod robot;

@@ -58,6 +58,45 @@ pub fn lower(architecture: &ast::Architecture, profiles: &ProfileLibrary) -> (Pl
     (plan, provenance, lowerer.diagnostics)
 }
 
+/// Applies one learner setting (as `--set` gives it) to resolved settings. `span` positions
+/// are those of `field` and `value` in the text the caller will render diagnostics against.
+pub fn apply_learner_setting(
+    settings: &mut LearnerSettings,
+    field: &ast::Name,
+    value: &Value,
+    profile: Option<&RobotProfile>,
+) -> Vec<Diagnostic> {
+    let mut lowerer = Lowerer { profile: profile.cloned(), lets: HashMap::new(), diagnostics: Vec::new() };
+    let block = ast::LearnerBlock {
+        span: field.span,
+        settings: vec![ast::Setting { name: field.clone(), value: value.clone() }],
+    };
+    let draft = lowerer.learner_draft(&block);
+    if lowerer.diagnostics.is_empty() {
+        if let Some((method, _)) = draft.method {
+            settings.method = method;
+        }
+        if let Some((generalize, _)) = draft.generalize {
+            settings.generalize = generalize;
+        }
+        settings.beta = draft.beta.unwrap_or(settings.beta);
+        settings.gamma = draft.gamma.unwrap_or(settings.gamma);
+        settings.explore = draft.explore.unwrap_or(settings.explore);
+        settings.backup = draft.backup.unwrap_or(settings.backup);
+        settings.table = draft.table.unwrap_or(settings.table);
+    }
+    lowerer.diagnostics
+}
+
+/// Checks a whole number setting of a behavior (`history`, `stall_limit`) as the file would.
+pub fn behavior_number(value: &Value, what: &str, min: u32) -> Result<u32, Vec<Diagnostic>> {
+    let mut lowerer = Lowerer { profile: None, lets: HashMap::new(), diagnostics: Vec::new() };
+    match lowerer.whole(value, what, min, 1_000_000) {
+        Some(number) => Ok(number),
+        None => Err(lowerer.diagnostics),
+    }
+}
+
 struct Lowerer {
     profile: Option<RobotProfile>,
     /// Each `let` by name: its lowered predicate (`None` while in a cycle) and its name span.

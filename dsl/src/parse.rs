@@ -363,3 +363,13 @@ fn build_expr(pair: Pair<Rule>) -> Expr {
         other => unreachable!("the grammar puts no {other:?} inside an expression"),
     }
 }
+
+/// Parses a lone setting value such as `0.3`, `sparse` or `hamming(2)`.
+pub fn parse_value(text: &str) -> Result<Value, Diagnostic> {
+    if let Some(diagnostic) = check_nesting(text) {
+        return Err(diagnostic);
+    }
+    let mut pairs = ArchitectureParser::parse(Rule::value_only, text).map_err(syntax_error)?;
+    let value = pairs.next().and_then(|pair| pair.into_inner().next()).expect("value_only holds one value");
+    Ok(build_value(value))
+}

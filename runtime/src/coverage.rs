@@ -91,3 +91,19 @@ impl CoverageGrid {
         self.marked.get(index / 64).is_some_and(|word| word & (1u64 << (index % 64)) != 0)
     }
 }
+
+impl CoverageGrid {
+    /// Marks one cell by index; returns whether it was new. For merging trials into a run.
+    pub fn mark(&mut self, index: u32) -> bool {
+        let index = index as usize;
+        let (word, bit) = (index / 64, 1u64 << (index % 64));
+        match self.marked.get_mut(word) {
+            Some(slot) if *slot & bit == 0 => {
+                *slot |= bit;
+                self.covered += 1;
+                true
+            }
+            _ => false,
+        }
+    }
+}

@@ -1,0 +1,218 @@
+//! The learner's view of a percept: table keys and structural neighbours. It sees bit vectors
+//! and the profile's encoding, never geometry.
+
+use subsume_dsl::robot::{BitClass, RobotProfile};
+
+/// Maps raw percepts to dense table keys (the reachable-state encoding of the profile) and
+/// enumerates Hamming neighbours among reachable states.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateCodec {
+    pub state_bits: usize,
+    units: usize,
+    bins: usize,
+    /// `radix^unit * 4`: the key weight of each unit's reading.
+    unit_weight: Vec<u32>,
+    flag_shift: usize,
+    pub dense_states: usize,
+    /// The 9-bit reduction of [MC91]: per reduced bit, the raw mask it ORs and its class.
+    reduced: Vec<(u32, BitClass)>,
+}
+
+impl StateCodec {
+    pub fn from_profile(profile: &RobotProfile) -> StateCodec {
+        let (units, bins) = (profile.sonar.units.len(), profile.sonar.bins.len());
+        let radix = (bins + 1) as u32;
+        StateCodec {
+            state_bits: profile.state_bit_count(),
+            units,
+            bins,
+            unit_weight: (0..units).map(|unit| radix.pow(unit as u32) * 4).collect(),
+            flag_shift: units * bins,
+            dense_states: profile.dense_state_count(),
+            reduced: profile
+                .reduced_bits
+                .iter()
+                .map(|reduced| {
+                    let mask = reduced
+                        .bits
+                        .iter()
+                        .filter_map(|name| profile.bit_index(name))
+                        .fold(0u32, |mask, bit| mask | (1 << bit));
+                    (mask, reduced.class)
+                })
+                .collect(),
+        }
+    }
+
+    /// The digit (0 none, 1 + bin) of a unit, or `None` when more than one bin bit is on.
+    fn digit(&self, state: u32, unit: usize) -> Option<u32> {
+        let reading = (state >> (unit * self.bins)) & ((1 << self.bins) - 1);
+        match reading.count_ones() {
+            0 => Some(0),
+            1 => Some(reading.trailing_zeros() + 1),
+            _ => None,
+        }
+    }
+
+    /// The dense key of a reachable state; `None` for a state no sensor can produce.
+    pub fn dense_key(&self, state: u32) -> Option<u32> {
+        if state >> self.state_bits != 0 {
+            return None;
+        }
+        let mut key = (state >> self.flag_shift) & 0b11;
+        for unit in 0..self.units {
+            key += self.digit(state, unit)? * self.unit_weight[unit];
+        }
+        Some(key)
+    }
+
+    /// Calls `visit(state, key)` for every reachable state other than `state` whose bit vector
+    /// differs from it in at most `radius` bits.
+    pub fn for_each_hamming_neighbour(&self, state: u32, radius: u32, visit: &mut impl FnMut(u32, u32)) {
+        if radius == 0 {
+            return;
+        }
+        if radius == 1 {
+            // The common case, in closed form: flipping one bit changes one unit's digit or one flag.
+            let Some(key) = self.dense_key(state) else { return };
+            for unit in 0..self.units {
+                let digit = self.digit(state, unit).unwrap_or(0);
+                for bin in 0..self.bins {
+                    let bit = unit * self.bins + bin;
+                    let flipped = state ^ (1 << bit);
+                    let new_digit = if digit == 0 {
+                        bin as u32 + 1
+                    } else if digit == bin as u32 + 1 {
+                        0
+                    } else {
+                        continue; // two bins on one unit: unreachable
+                    };
+                    let new_key = key - digit * self.unit_weight[unit] + new_digit * self.unit_weight[unit];
+                    visit(flipped, new_key);
+                }
+            }
+            for flag in 0..2 {
+                let flipped = state ^ (1 << (self.flag_shift + flag));
+                visit(flipped, key ^ (1 << flag));
+            }
+            return;
+        }
+        let mut chosen = [0usize; 32];
+        self.combinations(state, 0, 0, radius as usize, &mut chosen, visit);
+    }
+
+    fn combinations(
+        &self,
+        state: u32,
+        first: usize,
+        depth: usize,
+        radius: usize,
+        chosen: &mut [usize; 32],
+        visit: &mut impl FnMut(u32, u32),
+    ) {
+        for bit in first..self.state_bits {
+            chosen[depth] = bit;
+            let flipped = chosen[..=depth].iter().fold(state, |acc, bit| acc ^ (1 << bit));
+            if let Some(key) = self.dense_key(flipped) {
+                visit(flipped, key);
+            }
+            if depth + 1 < radius {
+                self.combinations(state, bit + 1, depth + 1, radius, chosen, visit);
+            }
+        }
+    }
+
+    /// The [MC91] reduced code of a raw state: bit i is on when any raw bit of reduced bit i is.
+    pub fn reduced_code(&self, state: u32) -> u32 {
+        self.reduced
+            .iter()
+            .enumerate()
+            .fold(0, |code, (index, (mask, _))| code | (u32::from(state & mask != 0) << index))
+    }
+
+    pub fn reduced_bit_count(&self) -> usize {
+        self.reduced.len()
+    }
+
+    /// For each reduced code, the other codes within weighted distance `radius`, with weights
+    /// per class ([MC91]: BUMP and STUCK 5, NEAR 2, other 1).
+    pub fn weighted_neighbours(&self, radius: u32, weights: [u32; 4]) -> Vec<Vec<u32>> {
+        let count = 1u32 << self.reduced.len();
+        let weight = |index: usize| match self.reduced[index].1 {
+            BitClass::Bump => weights[0],
+            BitClass::Stuck => weights[1],
+            BitClass::Near => weights[2],
+            BitClass::Other => weights[3],
+        };
+        (0..count)
+            .map(|code| {
+                (0..count)
+                    .filter(|other| *other != code)
+                    .filter(|other| {
+                        let differing = code ^ other;
+                        let distance: u32 =
+                            (0..self.reduced.len()).filter(|bit| differing & (1 << bit) != 0).map(weight).sum();
+                        distance <= radius
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use subsume_dsl::robot::ProfileLibrary;
+
+    fn codec() -> (StateCodec, RobotProfile) {
+        let profile = ProfileLibrary::default().find("obelix").unwrap().unwrap();
+        (StateCodec::from_profile(&profile), profile)
+    }
+
+    #[test]
+    fn dense_keys_agree_with_the_profile() {
+        let (codec, profile) = codec();
+        for index in (0..profile.dense_state_count()).step_by(7) {
+            let state = profile.state_of_dense_index(index);
+            assert_eq!(codec.dense_key(state), Some(index as u32));
+        }
+    }
+
+    #[test]
+    fn hamming_one_neighbours_of_a_state_computed_by_hand() {
+        let (codec, _) = codec();
+        // Unit 3 reads near (bit 6), BUMP on (bit 16). One-bit flips that stay reachable:
+        // unit 3 near off (1); unit 3 far on would make near+far: unreachable; each of the other
+        // seven units gains near or far (14); BUMP off, STUCK on (2). 17 in all.
+        let state = (1 << 6) | (1 << 16);
+        let mut neighbours = Vec::new();
+        codec.for_each_hamming_neighbour(state, 1, &mut |neighbour, key| {
+            assert_eq!(codec.dense_key(neighbour), Some(key));
+            neighbours.push(neighbour);
+        });
+        assert_eq!(neighbours.len(), 17);
+        assert!(neighbours.contains(&(1 << 16)));
+        assert!(neighbours.contains(&((1 << 6) | (1 << 17) | (1 << 16))));
+        // The general enumeration agrees with the closed form at radius 1.
+        let mut general = Vec::new();
+        codec.combinations(state, 0, 0, 1, &mut [0; 32], &mut |neighbour, _| general.push(neighbour));
+        general.sort_unstable();
+        neighbours.sort_unstable();
+        assert_eq!(general, neighbours);
+    }
+
+    #[test]
+    fn weighted_neighbours_never_cross_bump_or_stuck() {
+        let (codec, _) = codec();
+        let neighbours = codec.weighted_neighbours(2, [5, 5, 2, 1]);
+        assert_eq!(codec.reduced_bit_count(), 9);
+        // From code 0: flip any one NEAR bit (4 ways), any one or two of the 3 far bits (3 + 3).
+        assert_eq!(neighbours[0].len(), 4 + 3 + 3);
+        let bump = 1 << 7;
+        assert!(neighbours
+            .iter()
+            .enumerate()
+            .all(|(code, list)| list.iter().all(|other| (*other ^ code as u32) & (bump | bump << 1) == 0)));
+    }
+}

@@ -1,0 +1,462 @@
+//! Learners: one-step Q-learning on a table, spread to similar states (Hamming or weighted
+//! Hamming), with reward percolation back over the behavior's last moves; and [MC91]'s
+//! statistical clustering. A learner sees percept bits and rewards, never geometry.
+
+use crate::codec::StateCodec;
+use crate::table::{QTable, Row, MAX_ACTIONS};
+use subsume_dsl::plan::{Generalize, LearnerSettings, Method, TableStorage};
+
+/// One move of a behavior: state, action, reward, next state (raw percept bits).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Transition {
+    pub state: u32,
+    pub action: usize,
+    pub reward: f32,
+    pub next: u32,
+}
+
+#[derive(Debug, Clone)]
+pub struct Learner {
+    pub settings: LearnerSettings,
+    actions: usize,
+    pub model: Model,
+    /// The behavior's latest moves, newest last, for percolation (`backup`).
+    recent: RecentMoves,
+}
+
+#[derive(Debug, Clone)]
+pub enum Model {
+    /// Keys are dense raw-state keys (Hamming or no spread) or reduced codes (weighted Hamming).
+    Table {
+        table: QTable,
+        keying: Keying,
+    },
+    Clusters(Clustering),
+}
+
+#[derive(Debug, Clone)]
+pub enum Keying {
+    Dense {
+        radius: u32,
+    },
+    /// Reduced 9-bit codes, and each code's neighbours within the weighted radius.
+    Reduced {
+        neighbours: Vec<Vec<u32>>,
+    },
+}
+
+impl Learner {
+    pub fn new(settings: &LearnerSettings, codec: &StateCodec, actions: usize) -> Learner {
+        let model = match &settings.method {
+            Method::Clustering { epsilon, delta, rho } => {
+                Model::Clusters(Clustering::new(codec.state_bits, actions, *epsilon as f32, *delta as f32, *rho as f32))
+            }
+            Method::Q => {
+                let (keys, keying) = match settings.generalize {
+                    Generalize::None => (codec.dense_states, Keying::Dense { radius: 0 }),
+                    Generalize::Hamming { radius } => (codec.dense_states, Keying::Dense { radius }),
+                    Generalize::WeightedHamming { radius, bump, stuck, near, other } => (
+                        1usize << codec.reduced_bit_count(),
+                        Keying::Reduced { neighbours: codec.weighted_neighbours(radius, [bump, stuck, near, other]) },
+                    ),
+                };
+                let table = match settings.table {
+                    TableStorage::Dense => QTable::dense(keys, actions),
+                    TableStorage::Sparse => QTable::sparse(actions),
+                };
+                Model::Table { table, keying }
+            }
+        };
+        Learner { settings: settings.clone(), actions, model, recent: RecentMoves::default() }
+    }
+
+    /// Q(state, a) for every action.
+    pub fn values(&self, codec: &StateCodec, state: u32) -> Row {
+        match &self.model {
+            Model::Table { table, keying } => match key_of(codec, keying, state) {
+                Some(key) => table.row(key),
+                None => [0.0; MAX_ACTIONS],
+            },
+            Model::Clusters(clusters) => clusters.values(state),
+        }
+    }
+
+    /// The greedy action; `forward` when the row is all zero (never seen), as in [M97].
+    pub fn greedy(&self, codec: &StateCodec, state: u32, forward: usize) -> usize {
+        let row = self.values(codec, state);
+        let row = &row[..self.actions];
+        if row.iter().all(|value| *value == 0.0) {
+            return forward;
+        }
+        let mut best = 0;
+        for action in 1..row.len() {
+            if row[action] > row[best] {
+                best = action;
+            }
+        }
+        best
+    }
+
+    /// Learns from one move: the one-step update with structural spread, then percolation of
+    /// the new values back over the behavior's previous `backup` moves (each replayed as a plain
+    /// one-step update, newest first, so a reward reaches `backup` moves into the past).
+    pub fn learn(&mut self, codec: &StateCodec, transition: Transition) {
+        let (beta, gamma) = (self.settings.beta as f32, self.settings.gamma as f32);
+        self.update(codec, transition, beta, gamma, true);
+        let depth = self.settings.backup as usize;
+        if depth > 0 {
+            for index in (0..self.recent.len).rev() {
+                let earlier = self.recent.moves[index];
+                self.update(codec, earlier, beta, gamma, false);
+            }
+            self.recent.push(transition, depth);
+        }
+    }
+
+    /// Forgets the recent moves, so that percolation never crosses a trial boundary.
+    pub fn end_trial(&mut self) {
+        self.recent.len = 0;
+    }
+
+    fn target(&self, codec: &StateCodec, transition: &Transition, gamma: f32) -> f32 {
+        let next = self.values(codec, transition.next);
+        let best = next[..self.actions].iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        transition.reward + gamma * best
+    }
+
+    fn update(&mut self, codec: &StateCodec, transition: Transition, beta: f32, gamma: f32, spread: bool) {
+        let target = self.target(codec, &transition, gamma);
+        match &mut self.model {
+            Model::Table { table, keying } => {
+                let Some(key) = key_of(codec, keying, transition.state) else { return };
+                table.nudge(key, transition.action, target, beta);
+                if !spread {
+                    return;
+                }
+                match keying {
+                    Keying::Dense { radius } => {
+                        codec.for_each_hamming_neighbour(transition.state, *radius, &mut |_, neighbour| {
+                            table.nudge(neighbour, transition.action, target, beta);
+                        });
+                    }
+                    Keying::Reduced { neighbours } => {
+                        for neighbour in &neighbours[key as usize] {
+                            table.nudge(*neighbour, transition.action, target, beta);
+                        }
+                    }
+                }
+            }
+            Model::Clusters(clusters) => clusters.learn(transition.state, transition.action, target, beta),
+        }
+    }
+
+    /// Table entries (or clusters) changed by learning: the "entries reached" measure.
+    pub fn entries_changed(&self) -> usize {
+        match &self.model {
+            Model::Table { table, .. } => table.entries_changed(),
+            Model::Clusters(clusters) => clusters.created,
+        }
+    }
+}
+
+fn key_of(codec: &StateCodec, keying: &Keying, state: u32) -> Option<u32> {
+    match keying {
+        Keying::Dense { .. } => codec.dense_key(state),
+        Keying::Reduced { .. } => Some(codec.reduced_code(state)),
+    }
+}
+
+/// The last few moves of one behavior, in a fixed array (no allocation per move).
+#[derive(Debug, Clone)]
+struct RecentMoves {
+    moves: [Transition; 64],
+    len: usize,
+}
+
+impl Default for RecentMoves {
+    fn default() -> RecentMoves {
+        RecentMoves { moves: [Transition::default(); 64], len: 0 }
+    }
+}
+
+impl RecentMoves {
+    fn push(&mut self, transition: Transition, depth: usize) {
+        let depth = depth.min(self.moves.len());
+        if self.len == depth {
+            self.moves.copy_within(1..depth, 0);
+            self.len -= 1;
+        }
+        self.moves[self.len] = transition;
+        self.len += 1;
+    }
+}
+
+/// [MC91]'s statistical clustering: per action, clusters of states, each a vector of bit
+/// probabilities with a Q value. Probabilities stay within `[FLOOR, 1 - FLOOR]` so that no
+/// cluster gives any state probability zero.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clustering {
+    bits: usize,
+    epsilon: f32,
+    delta: f32,
+    rho: f32,
+    pub clusters: Vec<Vec<Cluster>>,
+    /// Clusters ever made, merged or not.
+    pub created: usize,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cluster {
+    pub probabilities: Vec<f32>,
+    pub value: f32,
+    pub count: f32,
+}
+
+/// chosen: bit probabilities never reach 0 or 1, so a single unusual bit lowers a state's
+/// membership by a factor of 19 rather than to zero.
+pub const FLOOR: f32 = 0.05;
+
+/// chosen: at most this many clusters per action; past it, a state that matches none is merged
+/// into its most probable cluster instead, which bounds memory and time per step.
+pub const MAX_CLUSTERS: usize = 256;
+
+impl Clustering {
+    pub fn new(bits: usize, actions: usize, epsilon: f32, delta: f32, rho: f32) -> Clustering {
+        Clustering { bits, epsilon, delta, rho, clusters: vec![Vec::new(); actions], created: 0 }
+    }
+
+    /// P(state in cluster): the product of p or 1 - p over the bits.
+    pub fn membership(&self, cluster: &Cluster, state: u32) -> f32 {
+        (0..self.bits).fold(1.0, |product, bit| {
+            let p = cluster.probabilities[bit];
+            product * if state & (1 << bit) != 0 { p } else { 1.0 - p }
+        })
+    }
+
+    /// Q(state, a) = sum of P(s in c) Q(c) over a's clusters, over the sum of P(s in c).
+    pub fn value(&self, state: u32, action: usize) -> f32 {
+        let (mut weighted, mut total) = (0.0f32, 0.0f32);
+        for cluster in &self.clusters[action] {
+            let membership = self.membership(cluster, state);
+            weighted += membership * cluster.value;
+            total += membership;
+        }
+        if total > 0.0 {
+            weighted / total
+        } else {
+            0.0
+        }
+    }
+
+    pub fn values(&self, state: u32) -> Row {
+        let mut row = [0.0; MAX_ACTIONS];
+        for (action, slot) in row.iter_mut().enumerate().take(self.clusters.len()) {
+            *slot = self.value(state, action);
+        }
+        row
+    }
+
+    /// One update towards `target` for (state, action): the state's new estimate joins the most
+    /// probable cluster that it matches (P > epsilon and estimates within delta), or starts a
+    /// new cluster; the changed cluster then absorbs any cluster within rho whose value is
+    /// within delta.
+    pub fn learn(&mut self, state: u32, action: usize, target: f32, beta: f32) {
+        let estimate = self.value(state, action);
+        let updated = estimate + beta * (target - estimate);
+        let mut best: Option<(usize, f32)> = None;
+        for (index, cluster) in self.clusters[action].iter().enumerate() {
+            let membership = self.membership(cluster, state);
+            let matches = membership > self.epsilon && (updated - cluster.value).abs() < self.delta;
+            if matches && best.is_none_or(|(_, p)| membership > p) {
+                best = Some((index, membership));
+            }
+        }
+        if best.is_none() && self.clusters[action].len() >= MAX_CLUSTERS {
+            best = self.clusters[action]
+                .iter()
+                .enumerate()
+                .map(|(index, cluster)| (index, self.membership(cluster, state)))
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+        }
+        let changed = match best {
+            Some((index, _)) => {
+                let cluster = &mut self.clusters[action][index];
+                let count = cluster.count;
+                for bit in 0..self.bits {
+                    let on = if state & (1 << bit) != 0 { 1.0 } else { 0.0 };
+                    let p = (cluster.probabilities[bit] * count + on) / (count + 1.0);
+                    cluster.probabilities[bit] = p.clamp(FLOOR, 1.0 - FLOOR);
+                }
+                cluster.value += beta * (target - cluster.value);
+                cluster.count += 1.0;
+                index
+            }
+            None => {
+                let probabilities =
+                    (0..self.bits).map(|bit| if state & (1 << bit) != 0 { 1.0 - FLOOR } else { FLOOR }).collect();
+                self.clusters[action].push(Cluster { probabilities, value: updated, count: 1.0 });
+                self.created += 1;
+                self.clusters[action].len() - 1
+            }
+        };
+        self.merge_into(action, changed);
+    }
+
+    fn merge_into(&mut self, action: usize, index: usize) {
+        let mut index = index;
+        let mut other = 0;
+        while other < self.clusters[action].len() {
+            if other == index {
+                other += 1;
+                continue;
+            }
+            let (a, b) = (&self.clusters[action][index], &self.clusters[action][other]);
+            let distance =
+                a.probabilities.iter().zip(&b.probabilities).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt();
+            if distance < self.rho && (a.value - b.value).abs() < self.delta {
+                let absorbed = self.clusters[action].remove(other);
+                if other < index {
+                    index -= 1;
+                }
+                let kept = &mut self.clusters[action][index];
+                let total = kept.count + absorbed.count;
+                for (p, q) in kept.probabilities.iter_mut().zip(&absorbed.probabilities) {
+                    *p = (*p * kept.count + q * absorbed.count) / total;
+                }
+                kept.value = (kept.value * kept.count + absorbed.value * absorbed.count) / total;
+                kept.count = total;
+                other = 0;
+            } else {
+                other += 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use subsume_dsl::robot::ProfileLibrary;
+
+    fn codec() -> StateCodec {
+        StateCodec::from_profile(&ProfileLibrary::default().find("obelix").unwrap().unwrap())
+    }
+
+    fn settings(generalize: Generalize, backup: u32) -> LearnerSettings {
+        LearnerSettings { beta: 0.5, gamma: 0.9, generalize, backup, ..LearnerSettings::default() }
+    }
+
+    #[test]
+    fn one_update_by_hand() {
+        let codec = codec();
+        let mut learner = Learner::new(&settings(Generalize::None, 0), &codec, 5);
+        // Q(s, forward) = 0 + 0.5 * (3 + 0.9 * 0 - 0) = 1.5; then with Q(t, left22) = 1.5 known,
+        // Q(t', forward) from a move into t: 0.5 * (-1 + 0.9 * 1.5) = 0.175.
+        let (s, t) = (1 << 6, 1 << 16);
+        learner.learn(&codec, Transition { state: s, action: 0, reward: 3.0, next: t });
+        assert_eq!(learner.values(&codec, s)[0], 1.5);
+        learner.learn(&codec, Transition { state: t, action: 1, reward: 3.0, next: 0 });
+        assert_eq!(learner.values(&codec, t)[1], 1.5);
+        learner.learn(&codec, Transition { state: 0, action: 0, reward: -1.0, next: t });
+        assert!((learner.values(&codec, 0)[0] - 0.175).abs() < 1e-6);
+        assert_eq!(learner.entries_changed(), 3);
+        assert_eq!(learner.greedy(&codec, s, 0), 0);
+        assert_eq!(learner.greedy(&codec, 1 << 4, 0), 0, "an unseen state picks forward");
+        assert_eq!(learner.greedy(&codec, t, 0), 1);
+    }
+
+    #[test]
+    fn hamming_spread_updates_every_reachable_neighbour_with_the_same_target() {
+        let codec = codec();
+        let mut learner = Learner::new(&settings(Generalize::Hamming { radius: 1 }, 0), &codec, 5);
+        let s = (1 << 6) | (1 << 16);
+        learner.learn(&codec, Transition { state: s, action: 2, reward: 1.0, next: 0 });
+        // The state itself and its 17 reachable one-bit neighbours (see the codec's test).
+        assert_eq!(learner.entries_changed(), 18);
+        assert_eq!(learner.values(&codec, 1 << 16)[2], 0.5);
+        assert_eq!(learner.values(&codec, s | (1 << 17))[2], 0.5);
+        assert_eq!(learner.values(&codec, 1 << 6)[2], 0.5, "BUMP off is one bit away");
+        assert_eq!(learner.values(&codec, 0)[2], 0.0, "two bits away");
+    }
+
+    #[test]
+    fn weighted_hamming_spreads_over_reduced_codes() {
+        let codec = codec();
+        let weighted = Generalize::WeightedHamming { radius: 2, bump: 5, stuck: 5, near: 2, other: 1 };
+        let mut learner = Learner::new(&settings(weighted, 0), &codec, 5);
+        learner.learn(&codec, Transition { state: 0, action: 0, reward: 2.0, next: 0 });
+        // Code 0 and its 10 neighbours (4 near flips, 3 single and 3 double far flips).
+        assert_eq!(learner.entries_changed(), 11);
+        // Unit 3 near and unit 4 near both map to the front-centre near bit: the same key.
+        assert_eq!(learner.values(&codec, 1 << 6)[0], 1.0);
+        assert_eq!(learner.values(&codec, 1 << 8)[0], 1.0);
+        assert_eq!(learner.values(&codec, 1 << 16)[0], 0.0, "BUMP is never generalised across");
+    }
+
+    #[test]
+    fn one_backup_by_hand() {
+        let codec = codec();
+        let mut learner = Learner::new(&settings(Generalize::None, 5), &codec, 5);
+        let (a, b, c) = (1 << 0, 1 << 2, 1 << 4);
+        // Move a -> b with reward 0, then b -> c with reward 2.
+        learner.learn(&codec, Transition { state: a, action: 0, reward: 0.0, next: b });
+        assert_eq!(learner.values(&codec, a)[0], 0.0);
+        learner.learn(&codec, Transition { state: b, action: 0, reward: 2.0, next: c });
+        // Q(b) = 0.5 * 2 = 1; percolation replays a -> b: Q(a) = 0.5 * (0 + 0.9 * 1) = 0.45.
+        assert_eq!(learner.values(&codec, b)[0], 1.0);
+        assert!((learner.values(&codec, a)[0] - 0.45).abs() < 1e-6);
+        // Without backup the reward stays one step deep.
+        let mut plain = Learner::new(&settings(Generalize::None, 0), &codec, 5);
+        plain.learn(&codec, Transition { state: a, action: 0, reward: 0.0, next: b });
+        plain.learn(&codec, Transition { state: b, action: 0, reward: 2.0, next: c });
+        assert_eq!(plain.values(&codec, a)[0], 0.0);
+    }
+
+    #[test]
+    fn one_cluster_merge_by_hand() {
+        let mut clustering = Clustering::new(2, 1, 0.2, 0.5, 0.5);
+        // State 0b01 starts a cluster with p = [0.95, 0.05] and value 0.5 * 1 = 0.5.
+        clustering.learn(0b01, 0, 1.0, 0.5);
+        assert_eq!(clustering.clusters[0].len(), 1);
+        assert!((clustering.value(0b01, 0) - 0.5).abs() < 1e-6);
+        // State 0b10 has P = 0.05 * 0.05 < epsilon: a second cluster, p = [0.05, 0.95].
+        clustering.learn(0b10, 0, 1.0, 0.5);
+        assert_eq!(clustering.clusters[0].len(), 2);
+        // State 0b11 matches both (P = 0.0475 each... below epsilon 0.2): a third cluster whose
+        // distance to each of the others is sqrt(0.9^2) = 0.9 > rho, so nothing merges yet.
+        clustering.learn(0b11, 0, 1.0, 0.5);
+        assert_eq!(clustering.clusters[0].len(), 3);
+        // A looser rho merges the two nearest clusters with equal values into one.
+        let mut loose = Clustering::new(2, 1, 0.2, 0.5, 1.0);
+        loose.learn(0b01, 0, 1.0, 0.5);
+        loose.learn(0b11, 0, 1.0, 0.5);
+        assert_eq!(loose.clusters[0].len(), 1, "{:?}", loose.clusters);
+        let merged = &loose.clusters[0][0];
+        assert_eq!(merged.count, 2.0);
+        assert!((merged.probabilities[0] - 0.95).abs() < 1e-6);
+        assert!((merged.probabilities[1] - 0.5).abs() < 1e-6);
+        assert_eq!(loose.created, 2);
+    }
+
+    #[test]
+    fn dense_and_sparse_tables_learn_the_same_values() {
+        let codec = codec();
+        let mut dense = Learner::new(&settings(Generalize::Hamming { radius: 1 }, 3), &codec, 5);
+        let mut sparse_settings = settings(Generalize::Hamming { radius: 1 }, 3);
+        sparse_settings.table = TableStorage::Sparse;
+        let mut sparse = Learner::new(&sparse_settings, &codec, 5);
+        let mut state = 0u32;
+        for index in 0..500u32 {
+            let next = [0, 1 << 0, 1 << 3, (1 << 6) | (1 << 16), 1 << 17, 1 << 9][(index as usize * 7) % 6];
+            let transition = Transition { state, action: (index % 5) as usize, reward: (index % 3) as f32 - 1.0, next };
+            dense.learn(&codec, transition);
+            sparse.learn(&codec, transition);
+            state = next;
+        }
+        let (Model::Table { table: a, .. }, Model::Table { table: b, .. }) = (&dense.model, &sparse.model) else {
+            panic!("tables expected")
+        };
+        assert_eq!(a.nonzero_rows(), b.nonzero_rows());
+        assert_eq!(a.entries_changed(), b.entries_changed());
+    }
+}

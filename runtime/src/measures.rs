@@ -1,0 +1,147 @@
+//! Measures, exactly as the spec defines them: per behavior (average reward, performance
+//! rating, time active, zero-value rewards, sensor states and table entries reached, entries
+//! per move) and for the whole robot (distance, average move, area covered, entries per move,
+//! box touches, box distance, box-pushing steps), and [MC91]'s learning curve.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Inches per foot and square inches per square foot.
+const FOOT: f64 = 12.0;
+const SQUARE_FOOT: f64 = 144.0;
+
+/// Running tallies of one behavior.
+#[derive(Debug, Clone)]
+pub struct BehaviorTally {
+    pub steps: u64,
+    pub reward_sum: f64,
+    pub zero_rewards: u64,
+    pub rewarded_steps: u64,
+    /// Distinct sensor states seen while in control, as a bitset over dense keys.
+    states: Vec<u64>,
+    pub states_reached: u64,
+}
+
+impl BehaviorTally {
+    pub fn new(dense_states: usize) -> BehaviorTally {
+        BehaviorTally {
+            steps: 0,
+            reward_sum: 0.0,
+            zero_rewards: 0,
+            rewarded_steps: 0,
+            states: vec![0; dense_states.div_ceil(64)],
+            states_reached: 0,
+        }
+    }
+
+    pub fn record(&mut self, dense_key: Option<u32>, reward: Option<f32>) {
+        self.steps += 1;
+        if let Some(reward) = reward {
+            self.rewarded_steps += 1;
+            self.reward_sum += f64::from(reward);
+            if reward == 0.0 {
+                self.zero_rewards += 1;
+            }
+        }
+        if let Some(key) = dense_key {
+            let (word, bit) = (key as usize / 64, 1u64 << (key % 64));
+            if let Some(slot) = self.states.get_mut(word) {
+                if *slot & bit == 0 {
+                    *slot |= bit;
+                    self.states_reached += 1;
+                }
+            }
+        }
+    }
+
+    pub fn average_reward(&self) -> Option<f64> {
+        (self.rewarded_steps > 0).then(|| self.reward_sum / self.rewarded_steps as f64)
+    }
+}
+
+/// Running tallies of the whole robot.
+#[derive(Debug, Clone, Default)]
+pub struct RobotTally {
+    pub moves: u64,
+    pub distance_in: f64,
+    pub box_touches: u64,
+    pub box_distance_in: f64,
+    pub box_pushing_steps: u64,
+    pub stall_moves: u64,
+    pub idle_steps: u64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotMeasures {
+    pub moves: u64,
+    pub distance_ft: f64,
+    pub average_move_in: f64,
+    pub area_sqft: f64,
+    pub entries_per_move: f64,
+    pub box_touches: u64,
+    pub box_distance_ft: f64,
+    pub box_pushing_steps: u64,
+    /// Random moves made because a behavior's stall limit was reached.
+    pub stall_moves: u64,
+    /// Steps in which no behavior wanted control (the robot moved forward).
+    pub idle_steps: u64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BehaviorMeasures {
+    pub steps: u64,
+    pub average_reward: Option<f64>,
+    pub performance_rating: Option<f64>,
+    pub active_pct: f64,
+    pub zero_reward_pct: Option<f64>,
+    pub states_reached: u64,
+    pub entries_reached: u64,
+    pub entries_per_move: Option<f64>,
+}
+
+/// Each behavior's average reward so far, sampled every `every_steps` moves of the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearningCurve {
+    pub every_steps: u64,
+    pub behaviors: BTreeMap<String, Vec<Option<f64>>>,
+}
+
+pub fn robot_measures(tally: &RobotTally, area_sq_in: f64, entries_reached: u64) -> RobotMeasures {
+    let moves = tally.moves.max(1) as f64;
+    RobotMeasures {
+        moves: tally.moves,
+        distance_ft: tally.distance_in / FOOT,
+        average_move_in: tally.distance_in / moves,
+        area_sqft: area_sq_in / SQUARE_FOOT,
+        entries_per_move: entries_reached as f64 / moves,
+        box_touches: tally.box_touches,
+        box_distance_ft: tally.box_distance_in / FOOT,
+        box_pushing_steps: tally.box_pushing_steps,
+        stall_moves: tally.stall_moves,
+        idle_steps: tally.idle_steps,
+    }
+}
+
+pub fn behavior_measures(
+    tally: &BehaviorTally,
+    total_moves: u64,
+    reward_range: Option<(f32, f32)>,
+    entries_reached: u64,
+) -> BehaviorMeasures {
+    let average_reward = tally.average_reward();
+    let performance_rating = match (average_reward, reward_range) {
+        (Some(average), Some((low, high))) if high > low => Some((average - f64::from(low)) / f64::from(high - low)),
+        _ => None,
+    };
+    BehaviorMeasures {
+        steps: tally.steps,
+        average_reward,
+        performance_rating,
+        active_pct: 100.0 * tally.steps as f64 / total_moves.max(1) as f64,
+        zero_reward_pct: (tally.rewarded_steps > 0)
+            .then(|| 100.0 * tally.zero_rewards as f64 / tally.rewarded_steps as f64),
+        states_reached: tally.states_reached,
+        entries_reached,
+        entries_per_move: (tally.steps > 0).then(|| entries_reached as f64 / tally.steps as f64),
+    }
+}

@@ -1,0 +1,137 @@
+//! Learning tables: Q(key, action), zero until written, in dense or sparse storage with the same
+//! results. Each table also remembers which entries have ever changed, for the measures.
+
+use std::collections::BTreeMap;
+
+/// The most actions a robot may have; rows are fixed-size so that no write allocates (dense).
+pub const MAX_ACTIONS: usize = 8;
+
+pub type Row = [f32; MAX_ACTIONS];
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum QTable {
+    /// One row per key, allocated up front: `keys * actions` values.
+    Dense { actions: usize, values: Vec<f32>, changed: Vec<u64> },
+    /// A row only once written, like [M97]'s B+ tree; reads of other keys give zero.
+    Sparse { actions: usize, rows: BTreeMap<u32, (Row, u8)> },
+}
+
+impl QTable {
+    pub fn dense(keys: usize, actions: usize) -> QTable {
+        QTable::Dense { actions, values: vec![0.0; keys * actions], changed: vec![0; (keys * actions).div_ceil(64)] }
+    }
+
+    pub fn sparse(actions: usize) -> QTable {
+        QTable::Sparse { actions, rows: BTreeMap::new() }
+    }
+
+    pub fn actions(&self) -> usize {
+        match self {
+            QTable::Dense { actions, .. } | QTable::Sparse { actions, .. } => *actions,
+        }
+    }
+
+    pub fn row(&self, key: u32) -> Row {
+        let mut row = [0.0; MAX_ACTIONS];
+        match self {
+            QTable::Dense { actions, values, .. } => {
+                let start = key as usize * actions;
+                if let Some(slice) = values.get(start..start + actions) {
+                    row[..*actions].copy_from_slice(slice);
+                }
+            }
+            QTable::Sparse { rows, .. } => {
+                if let Some((stored, _)) = rows.get(&key) {
+                    row = *stored;
+                }
+            }
+        }
+        row
+    }
+
+    pub fn get(&self, key: u32, action: usize) -> f32 {
+        self.row(key)[action]
+    }
+
+    /// Moves Q(key, action) a fraction `rate` of the way to `target`, and records a change.
+    pub fn nudge(&mut self, key: u32, action: usize, target: f32, rate: f32) {
+        match self {
+            QTable::Dense { actions, values, changed } => {
+                let index = key as usize * *actions + action;
+                let Some(value) = values.get_mut(index) else { return };
+                let new = *value + rate * (target - *value);
+                if new != *value {
+                    *value = new;
+                    changed[index / 64] |= 1 << (index % 64);
+                }
+            }
+            QTable::Sparse { rows, .. } => {
+                let current = rows.get(&key).map_or(0.0, |(row, _)| row[action]);
+                let new = current + rate * (target - current);
+                if new != current {
+                    let entry = rows.entry(key).or_insert(([0.0; MAX_ACTIONS], 0));
+                    entry.0[action] = new;
+                    entry.1 |= 1 << action;
+                }
+            }
+        }
+    }
+
+    /// Sets a value as loaded from a file: not a change made by learning.
+    pub fn load(&mut self, key: u32, action: usize, value: f32) {
+        match self {
+            QTable::Dense { actions, values, .. } => {
+                if let Some(slot) = values.get_mut(key as usize * *actions + action) {
+                    *slot = value;
+                }
+            }
+            QTable::Sparse { rows, .. } => {
+                if value != 0.0 || rows.contains_key(&key) {
+                    rows.entry(key).or_insert(([0.0; MAX_ACTIONS], 0)).0[action] = value;
+                }
+            }
+        }
+    }
+
+    /// Entries learning has changed since the table was made or last had its marks cleared.
+    pub fn entries_changed(&self) -> usize {
+        match self {
+            QTable::Dense { changed, .. } => changed.iter().map(|word| word.count_ones() as usize).sum(),
+            QTable::Sparse { rows, .. } => rows.values().map(|(_, marks)| marks.count_ones() as usize).sum(),
+        }
+    }
+
+    pub fn clear_change_marks(&mut self) {
+        match self {
+            QTable::Dense { changed, .. } => changed.iter_mut().for_each(|word| *word = 0),
+            QTable::Sparse { rows, .. } => rows.values_mut().for_each(|(_, marks)| *marks = 0),
+        }
+    }
+
+    /// Every row with a non-zero value, in key order: what a table file stores.
+    pub fn nonzero_rows(&self) -> Vec<(u32, Vec<f32>)> {
+        let actions = self.actions();
+        match self {
+            QTable::Dense { values, .. } => values
+                .chunks(actions)
+                .enumerate()
+                .filter(|(_, row)| row.iter().any(|value| *value != 0.0))
+                .map(|(key, row)| (key as u32, row.to_vec()))
+                .collect(),
+            QTable::Sparse { rows, .. } => rows
+                .iter()
+                .filter(|(_, (row, _))| row[..actions].iter().any(|value| *value != 0.0))
+                .map(|(key, (row, _))| (*key, row[..actions].to_vec()))
+                .collect(),
+        }
+    }
+
+    /// Every value back to zero, keeping the change marks (for reloading tables before a
+    /// trial: what learning changed in earlier trials still counts as reached).
+    pub fn zero(&mut self) {
+        match self {
+            QTable::Dense { values, .. } => values.iter_mut().for_each(|value| *value = 0.0),
+            QTable::Sparse { rows, .. } => rows.values_mut().for_each(|(row, _)| *row = [0.0; MAX_ACTIONS]),
+        }
+    }
+}

@@ -1,0 +1,246 @@
+//! The `subsume` binary as a user drives it: exit codes, outputs, and refusals.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn workspace() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn subsume(arguments: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_subsume"))
+        .args(arguments)
+        .current_dir(workspace())
+        .output()
+        .expect("the binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let directory = std::env::temp_dir().join(format!("subsume-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&directory);
+    std::fs::create_dir_all(&directory).unwrap();
+    directory
+}
+
+fn text(output: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr))
+}
+
+fn path_str(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+#[test]
+fn check_accepts_the_shipped_architectures_and_rejects_broken_ones() {
+    let shipped: Vec<String> = std::fs::read_dir(workspace().join("architectures"))
+        .unwrap()
+        .map(|entry| format!("architectures/{}", entry.unwrap().file_name().to_string_lossy()))
+        .collect();
+    let arguments: Vec<&str> = std::iter::once("check").chain(shipped.iter().map(String::as_str)).collect();
+    let output = subsume(&arguments);
+    assert!(output.status.success(), "{}", text(&output));
+    let output = subsume(&["check", "tests/diagnostics/E0101-unknown-name.arch"]);
+    assert_eq!(output.status.code(), Some(1));
+    let shown = text(&output);
+    assert!(shown.contains("tests/diagnostics/E0101-unknown-name.arch:7:31"), "{shown}");
+    assert!(shown.contains("E0101") && shown.contains("^^^^") && shown.contains("did you mean"), "{shown}");
+    let output = subsume(&["check", "does/not/exist.arch"]);
+    assert_eq!(output.status.code(), Some(1));
+}
+
+#[test]
+fn compile_emits_dot_and_json() {
+    let output = subsume(&["compile", "architectures/obelix6.arch", "--emit", "dot"]);
+    assert!(output.status.success());
+    let dot = String::from_utf8_lossy(&output.stdout).to_string();
+    assert_eq!(dot.matches("shape=box").count(), 6, "{dot}");
+    assert_eq!(dot.matches(" -> ").count(), 13, "{dot}");
+    let output = subsume(&["compile", "architectures/obelix3.arch", "--emit", "json"]);
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).expect("valid JSON");
+    assert_eq!(json["behaviors"].as_array().unwrap().len(), 3);
+    let output = subsume(&["compile", "architectures/obelix3.arch", "--emit", "dot"]);
+    let dot = String::from_utf8_lossy(&output.stdout).to_string();
+    assert_eq!(dot.matches("label=\"S\"").count(), 2, "two suppressors:\n{dot}");
+}
+
+#[test]
+fn every_architecture_runs_on_every_world_deterministically() {
+    let directory = scratch("runs");
+    for architecture in [
+        "obelix3",
+        "obelix6",
+        "monolithic",
+        "obelix3_weighted",
+        "obelix3_clustering",
+        "monolithic_weighted",
+        "monolithic_clustering",
+        "handcoded",
+        "random",
+    ] {
+        for world in ["original", "cluttered", "sparse"] {
+            let arch = format!("architectures/{architecture}.arch");
+            let world_path = format!("worlds/{world}.toml");
+            let json = |seed: &str, name: &str| {
+                let path = directory.join(format!("{architecture}-{world}-{name}.json"));
+                let output = subsume(&[
+                    "run",
+                    &arch,
+                    "--world",
+                    &world_path,
+                    "--trials",
+                    "2",
+                    "--steps",
+                    "60",
+                    "--seed",
+                    seed,
+                    "--json",
+                    path_str(&path),
+                ]);
+                assert!(output.status.success(), "{architecture} on {world}: {}", text(&output));
+                std::fs::read_to_string(path).unwrap()
+            };
+            let (first, again, other) = (json("4", "a"), json("4", "b"), json("5", "c"));
+            assert_eq!(first, again, "{architecture} on {world}: the same seed must give the same bytes");
+            if architecture != "handcoded" || world != "original" {
+                assert_ne!(first, other, "{architecture} on {world}: another seed should differ");
+            }
+            let report: serde_json::Value = serde_json::from_str(&first).unwrap();
+            for field in [
+                "distance_ft",
+                "average_move_in",
+                "area_sqft",
+                "entries_per_move",
+                "box_touches",
+                "box_distance_ft",
+                "box_pushing_steps",
+            ] {
+                assert!(report["measures"][field].is_number(), "measures.{field} missing");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_user_written_architecture_runs() {
+    let directory = scratch("custom");
+    let arch = directory.join("spinner.arch");
+    std::fs::write(
+        &arch,
+        "architecture spinner {\n robot obelix\n let clear = not any(sonar.all.near)\n\
+         behavior cruise { applicable clear; history 2; stall_limit 3; reward { +1 if forward and clear, -1 otherwise } }\n\
+         behavior dodge { policy { right45 if any(sonar.left.near), left45 otherwise }; reward { +1 if not stuck, 0 otherwise } }\n\
+         fsm { start cruise; from cruise { not clear -> dodge, expired -> cruise }; from dodge { clear -> cruise, expired -> dodge } }\n}\n",
+    )
+    .unwrap();
+    let output = subsume(&[
+        "run",
+        path_str(&arch),
+        "--world",
+        "worlds/sparse.toml",
+        "--trials",
+        "2",
+        "--steps",
+        "200",
+        "--set",
+        "learner.beta=0.3",
+        "--set",
+        "behavior.cruise.history=4",
+    ]);
+    assert!(output.status.success(), "{}", text(&output));
+    assert!(text(&output).contains("CRUISE"));
+    let output = subsume(&["run", path_str(&arch), "--world", "worlds/sparse.toml", "--set", "learner.beta=3"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(text(&output).contains("E0501"), "{}", text(&output));
+    let output =
+        subsume(&["run", path_str(&arch), "--world", "worlds/sparse.toml", "--set", "behavior.crusie.history=4"]);
+    assert!(text(&output).contains("did you mean `cruise`"), "{}", text(&output));
+}
+
+#[test]
+fn tables_round_trip_and_refuse_the_wrong_architecture() {
+    let directory = scratch("tables");
+    let tables = directory.join("obelix3.tables.json");
+    let run = |extra: &[&str]| {
+        let mut arguments = vec![
+            "run",
+            "architectures/obelix3.arch",
+            "--world",
+            "worlds/original.toml",
+            "--trials",
+            "2",
+            "--steps",
+            "100",
+        ];
+        arguments.extend_from_slice(extra);
+        subsume(&arguments)
+    };
+    assert!(run(&["--save-tables", path_str(&tables)]).status.success());
+    let refused = run(&["--save-tables", path_str(&tables)]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(text(&refused).contains("--force"), "{}", text(&refused));
+    assert!(run(&["--save-tables", path_str(&tables), "--force"]).status.success());
+    let loaded = run(&["--load-tables", path_str(&tables), "--set", "learner.beta=0.2"]);
+    assert!(loaded.status.success(), "{}", text(&loaded));
+    assert!(text(&loaded).contains("reloaded before every trial"));
+    let wrong = subsume(&[
+        "run",
+        "architectures/obelix6.arch",
+        "--world",
+        "worlds/original.toml",
+        "--load-tables",
+        path_str(&tables),
+    ]);
+    assert_eq!(wrong.status.code(), Some(1));
+    assert!(text(&wrong).contains("learns [wander"), "{}", text(&wrong));
+    let full = std::fs::read_to_string(&tables).unwrap();
+    let truncated = directory.join("truncated.json");
+    std::fs::write(&truncated, &full[..full.len() / 2]).unwrap();
+    let output = run(&["--load-tables", path_str(&truncated)]);
+    assert!(text(&output).contains("corrupt or truncated"), "{}", text(&output));
+    let newer = directory.join("newer.json");
+    std::fs::write(&newer, full.replacen("\"version\": 1", "\"version\": 99", 1)).unwrap();
+    let output = run(&["--load-tables", path_str(&newer)]);
+    assert!(text(&output).contains("newer than this subsume reads"), "{}", text(&output));
+}
+
+#[test]
+fn render_draws_worlds_and_traces_and_rejects_broken_worlds() {
+    let directory = scratch("render");
+    for world in ["original", "cluttered", "sparse"] {
+        let picture = directory.join(format!("{world}.svg"));
+        let output = subsume(&["render", &format!("worlds/{world}.toml"), "-o", path_str(&picture)]);
+        assert!(output.status.success(), "{}", text(&output));
+        assert!(std::fs::read_to_string(&picture).unwrap().starts_with("<svg"));
+    }
+    let trace = directory.join("trace.json");
+    let output = subsume(&[
+        "run",
+        "architectures/obelix6.arch",
+        "--world",
+        "worlds/original.toml",
+        "--trials",
+        "2",
+        "--steps",
+        "50",
+        "--trace",
+        path_str(&trace),
+    ]);
+    assert!(output.status.success(), "{}", text(&output));
+    let png = directory.join("trace.png");
+    let output = subsume(&["render", "worlds/original.toml", "--trace", path_str(&trace), "-o", path_str(&png)]);
+    assert!(output.status.success(), "{}", text(&output));
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+    let good = std::fs::read_to_string(workspace().join("worlds/original.toml")).unwrap();
+    for (broken, field) in [
+        (good.replace("box_size", "box_sise"), "box_sise"),
+        (good.replace("width = 144.0", "width = -1.0"), "arena.width"),
+        (good.replace("position = [24.0, 24.0]", "position = [120.0, 36.0]"), "start.position"),
+    ] {
+        let path = directory.join("broken.toml");
+        std::fs::write(&path, broken).unwrap();
+        let output = subsume(&["render", path_str(&path), "-o", path_str(&directory.join("broken.svg"))]);
+        assert_eq!(output.status.code(), Some(1));
+        let shown = text(&output);
+        assert!(shown.contains("broken.toml") && shown.contains(field), "{shown}");
+    }
+}
