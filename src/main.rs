@@ -1,10 +1,12 @@
 //! `subsume`: compile and run behavior-based robot architectures that learn.
 
 mod commands;
+mod embedded;
 mod inputs;
 mod output;
 mod pictures;
 mod report_text;
+mod study;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -26,6 +28,14 @@ enum Command {
     Render(commands::render::RenderArguments),
     /// Run an architecture in a world: trials of moves, learning, measures.
     Run(commands::run::RunArguments),
+    /// Run the shipped studies of [MC91] and [M97] and compare with every published figure.
+    Reproduce(commands::reproduce::ReproduceArguments),
+    /// Run one study file.
+    Study(commands::study::StudyArguments),
+    /// Compare two architectures with paired seeds and honest statistics.
+    Ab(commands::ab::AbArguments),
+    /// Combine the partial results of `--shard` runs into one report.
+    Merge(commands::merge::MergeArguments),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +45,10 @@ fn main() -> ExitCode {
         Command::Compile(arguments) => commands::compile::run(&arguments),
         Command::Render(arguments) => commands::render::run(&arguments),
         Command::Run(arguments) => commands::run::run(&arguments),
+        Command::Reproduce(arguments) => commands::reproduce::run(&arguments),
+        Command::Study(arguments) => commands::study::run(&arguments),
+        Command::Ab(arguments) => commands::ab::run(&arguments),
+        Command::Merge(arguments) => commands::merge::run(&arguments),
     };
     match result {
         Ok(code) => code,

@@ -57,6 +57,7 @@ pub fn run_tables(report: &RunReport) -> String {
         ("box touches", m.box_touches.to_string()),
         ("total distance boxes pushed", format!("{:.0} ft", m.box_distance_ft)),
         ("box-pushing steps", m.box_pushing_steps.to_string()),
+        ("% zero-value rewards (all behaviors)", number(m.zero_reward_pct, 0)),
         ("random moves at stall limit", m.stall_moves.to_string()),
         ("moves with no behavior in control", m.idle_steps.to_string()),
     ];
@@ -79,6 +80,7 @@ pub fn run_csv(report: &RunReport) -> String {
         ("box_touches", m.box_touches as f64),
         ("box_distance_ft", m.box_distance_ft),
         ("box_pushing_steps", m.box_pushing_steps as f64),
+        ("zero_reward_pct", m.zero_reward_pct.unwrap_or(f64::NAN)),
         ("stall_moves", m.stall_moves as f64),
         ("idle_steps", m.idle_steps as f64),
     ] {

@@ -1,7 +1,7 @@
 //! The robot's body as the simulator needs it: geometry read off a robot profile, in inches
 //! and radians. The simulator sees this, never the language.
 
-use crate::geometry::{direction, Vector};
+use crate::geometry::{direction, rotate, Vector};
 use subsume_dsl::robot::RobotProfile;
 
 #[derive(Debug, Clone)]
@@ -19,6 +19,7 @@ pub struct RobotBody {
     pub bump_range: f32,
     pub bump_half: f32,
     pub bump_half_cos: f32,
+    pub bump_edge_units: [Vector; 2],
     pub bump_bit: u32,
     pub stuck_bit: u32,
 }
@@ -35,6 +36,11 @@ pub struct SonarMount {
     pub mount: f32,
     /// Where it looks, from the heading.
     pub facing: f32,
+    /// The same as unit vectors at heading zero (mount point on a unit circle, cone axis, and
+    /// the cone's two edges), so that sensing rotates them instead of calling sin and cos.
+    pub mount_unit: Vector,
+    pub axis_unit: Vector,
+    pub edge_units: [Vector; 2],
 }
 
 impl RobotBody {
@@ -59,9 +65,15 @@ impl RobotBody {
                 .sonar
                 .units
                 .iter()
-                .map(|unit| SonarMount {
-                    mount: (unit.mount_deg as f32).to_radians(),
-                    facing: (unit.facing_deg as f32).to_radians(),
+                .map(|unit| {
+                    let (mount, facing) = ((unit.mount_deg as f32).to_radians(), (unit.facing_deg as f32).to_radians());
+                    SonarMount {
+                        mount,
+                        facing,
+                        mount_unit: direction(mount),
+                        axis_unit: direction(facing),
+                        edge_units: [direction(facing + cone_half), direction(facing - cone_half)],
+                    }
                 })
                 .collect(),
             cone_half,
@@ -71,6 +83,7 @@ impl RobotBody {
             bump_range: profile.bump.range_in as f32,
             bump_half,
             bump_half_cos: bump_half.cos(),
+            bump_edge_units: [direction(bump_half), direction(-bump_half)],
             bump_bit: profile.bump_bit() as u32,
             stuck_bit: profile.stuck_bit() as u32,
         }
@@ -102,6 +115,7 @@ impl RobotBody {
 
     /// The unit vectors of a cone's axis and its two edges for a heading.
     pub fn cone(&self, angle: f32, half: f32) -> (Vector, [Vector; 2]) {
-        (direction(angle), [direction(angle + half), direction(angle - half)])
+        let heading = direction(angle);
+        (heading, [rotate(direction(half), heading), rotate(direction(-half), heading)])
     }
 }

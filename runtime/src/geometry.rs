@@ -20,6 +20,11 @@ pub fn direction(angle: f32) -> Vector {
     Vector::new(angle.cos(), angle.sin())
 }
 
+/// `vector` turned by the angle whose unit vector is `by` (a complex multiplication).
+pub fn rotate(vector: Vector, by: Vector) -> Vector {
+    Vector::new(vector.x * by.x - vector.y * by.y, vector.x * by.y + vector.y * by.x)
+}
+
 /// The nearest point of a rectangle to `point` (the point itself when inside).
 pub fn closest_point(rectangle: &Aabb, point: Point) -> Point {
     Point::new(point.x.clamp(rectangle.mins.x, rectangle.maxs.x), point.y.clamp(rectangle.mins.y, rectangle.maxs.y))

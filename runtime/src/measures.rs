@@ -81,6 +81,8 @@ pub struct RobotMeasures {
     pub box_touches: u64,
     pub box_distance_ft: f64,
     pub box_pushing_steps: u64,
+    /// Zero-value rewards over all rewarded moves, every behavior together.
+    pub zero_reward_pct: Option<f64>,
     /// Random moves made because a behavior's stall limit was reached.
     pub stall_moves: u64,
     /// Steps in which no behavior wanted control (the robot moved forward).
@@ -106,8 +108,15 @@ pub struct LearningCurve {
     pub behaviors: BTreeMap<String, Vec<Option<f64>>>,
 }
 
-pub fn robot_measures(tally: &RobotTally, area_sq_in: f64, entries_reached: u64) -> RobotMeasures {
+pub fn robot_measures(
+    tally: &RobotTally,
+    behaviors: &[BehaviorTally],
+    area_sq_in: f64,
+    entries_reached: u64,
+) -> RobotMeasures {
     let moves = tally.moves.max(1) as f64;
+    let rewarded: u64 = behaviors.iter().map(|behavior| behavior.rewarded_steps).sum();
+    let zeros: u64 = behaviors.iter().map(|behavior| behavior.zero_rewards).sum();
     RobotMeasures {
         moves: tally.moves,
         distance_ft: tally.distance_in / FOOT,
@@ -117,6 +126,7 @@ pub fn robot_measures(tally: &RobotTally, area_sq_in: f64, entries_reached: u64)
         box_touches: tally.box_touches,
         box_distance_ft: tally.box_distance_in / FOOT,
         box_pushing_steps: tally.box_pushing_steps,
+        zero_reward_pct: (rewarded > 0).then(|| 100.0 * zeros as f64 / rewarded as f64),
         stall_moves: tally.stall_moves,
         idle_steps: tally.idle_steps,
     }

@@ -52,6 +52,63 @@ pub struct RunReport {
     pub learning_curve: LearningCurve,
 }
 
+impl RunReport {
+    /// Every measure as `measures.NAME` or `behaviors.BEHAVIOR.NAME`, leaving out those that
+    /// are undefined (a behavior that never had control has no average reward).
+    pub fn flat_measures(&self) -> BTreeMap<String, f64> {
+        let mut flat = BTreeMap::new();
+        if let Ok(serde_json::Value::Object(measures)) = serde_json::to_value(&self.measures) {
+            for (name, value) in measures {
+                if let Some(number) = value.as_f64() {
+                    flat.insert(format!("measures.{name}"), number);
+                }
+            }
+        }
+        for (behavior, measures) in &self.behaviors {
+            if let Ok(serde_json::Value::Object(measures)) = serde_json::to_value(measures) {
+                for (name, value) in measures {
+                    if let Some(number) = value.as_f64() {
+                        flat.insert(format!("behaviors.{behavior}.{name}"), number);
+                    }
+                }
+            }
+        }
+        flat
+    }
+
+    /// The measure names a report of this architecture can have, for checking a study.
+    pub fn measure_names(behaviors: &[String]) -> Vec<String> {
+        let robot = [
+            "moves",
+            "distance_ft",
+            "average_move_in",
+            "area_sqft",
+            "entries_per_move",
+            "box_touches",
+            "box_distance_ft",
+            "box_pushing_steps",
+            "zero_reward_pct",
+            "stall_moves",
+            "idle_steps",
+        ];
+        let behavior = [
+            "steps",
+            "average_reward",
+            "performance_rating",
+            "active_pct",
+            "zero_reward_pct",
+            "states_reached",
+            "entries_reached",
+            "entries_per_move",
+        ];
+        let mut names: Vec<String> = robot.iter().map(|name| format!("measures.{name}")).collect();
+        for name in behaviors {
+            names.extend(behavior.iter().map(|measure| format!("behaviors.{name}.{measure}")));
+        }
+        names
+    }
+}
+
 pub struct RunOutput {
     pub report: RunReport,
     pub trace: Option<Trace>,
@@ -220,7 +277,7 @@ pub fn run(plan: &Plan, setup: &RunSetup) -> RunOutput {
         robot: plan.robot.clone(),
         protocol,
         tables_loaded: setup.load_tables.is_some(),
-        measures: robot_measures(&robot, f64::from(run_coverage.covered_area()), entries.iter().sum()),
+        measures: robot_measures(&robot, &tallies, f64::from(run_coverage.covered_area()), entries.iter().sum()),
         behaviors,
         behavior_order: agent.behaviors.iter().map(|behavior| behavior.name.clone()).collect(),
         learning_curve: LearningCurve {

@@ -1,7 +1,7 @@
 //! Sensing: the eight sonar cones, the BUMP detector, and the percept they make.
 
 use crate::body::RobotBody;
-use crate::geometry::{cone_distance, direction, point_distance, Point, Vector};
+use crate::geometry::{cone_distance, direction, point_distance, rotate, Point, Vector};
 use crate::world::World;
 use parry2d::bounding_volume::Aabb;
 
@@ -94,15 +94,17 @@ pub fn sense(world: &World, body: &RobotBody, position: Point, heading: f32, box
     let bins = body.bins.len() as u32;
     let range = body.sonar_range();
     let mut bits = 0u32;
+    let turn = direction(heading);
     for (unit, sonar) in body.sonars.iter().enumerate() {
-        let apex = position + direction(heading + sonar.mount) * body.radius;
-        let cone = body.cone(heading + sonar.facing, body.cone_half);
+        let apex = position + rotate(sonar.mount_unit, turn) * body.radius;
+        let cone =
+            (rotate(sonar.axis_unit, turn), [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)]);
         let distance = nearest_in_cone(shapes.iter(), apex, cone, body.cone_half_cos, range);
         if let Some(bin) = sonar_reading(body, distance) {
             bits |= 1 << (unit as u32 * bins + bin as u32);
         }
     }
-    let bump_cone = body.cone(heading, body.bump_half);
+    let bump_cone = (turn, [rotate(body.bump_edge_units[0], turn), rotate(body.bump_edge_units[1], turn)]);
     let bump_reach = body.radius + body.bump_range;
     if nearest_in_cone(shapes.iter(), position, bump_cone, body.bump_half_cos, bump_reach).is_some() {
         bits |= 1 << body.bump_bit;

@@ -1,0 +1,60 @@
+//! `subsume merge PARTS... --out DIR`: combine the partial results of shards into the report
+//! that one unsharded run gives.
+
+use crate::commands::studies::write_report;
+use crate::embedded::REPRODUCED_STUDIES;
+use crate::study::execute::read_journal;
+use crate::study::file::load_study;
+use crate::study::summary::summarise;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct MergeArguments {
+    /// The `runs.jsonl` files the shards wrote.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Where the combined report goes.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The study files the shards ran (default: the studies `subsume reproduce` runs).
+    #[arg(long = "study")]
+    pub studies: Vec<PathBuf>,
+    /// Replace an existing report in `--out`.
+    #[arg(long)]
+    pub force: bool,
+    /// Also write every picture as PNG.
+    #[arg(long)]
+    pub png: bool,
+}
+
+pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
+    let paths: Vec<String> = if arguments.studies.is_empty() {
+        REPRODUCED_STUDIES.iter().map(|path| path.to_string()).collect()
+    } else {
+        arguments.studies.iter().map(|path| path.to_string_lossy().to_string()).collect()
+    };
+    let studies = paths.iter().map(|path| load_study(Path::new("."), path)).collect::<Result<Vec<_>, _>>()?;
+    let mut runs = Vec::new();
+    for part in &arguments.parts {
+        runs.extend(read_journal(part)?);
+    }
+    if let Some(unknown) = runs.iter().find(|runs| !studies.iter().any(|study| study.name == runs.study)) {
+        return Err(format!("the parts hold runs of study `{}`, which was not given with --study", unknown.study));
+    }
+    if std::fs::read_dir(&arguments.out).map(|mut entries| entries.next().is_some()).unwrap_or(false)
+        && !arguments.force
+    {
+        return Err(format!("{} already holds results; pass --force to replace them", arguments.out.display()));
+    }
+    let summaries = studies
+        .iter()
+        .map(|study| {
+            let seeds =
+                runs.iter().filter(|runs| runs.study == study.name).map(|runs| runs.seed).max().unwrap_or(0) as usize;
+            summarise(study, seeds, &runs)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    write_report(&studies, &summaries, &arguments.out, arguments.png)?;
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,239 @@
+//! Running studies from the command line: `subsume reproduce`, `subsume study`, and the
+//! shared machinery of seeds, shards, journals, interruption, and the report on disk.
+
+use crate::output::write_file;
+use crate::pictures::{encode_for_path, map::map_svg};
+use crate::study::execute::{read_journal, run_jobs, Execution, SeedRuns};
+use crate::study::file::Study;
+use crate::study::plots::{bar_chart, learning_curves};
+use crate::study::summary::{summarise, StudySummary};
+use crate::study::write::{csv, json, markdown};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+use subsume_runtime::protocol::{run, RunSetup};
+use subsume_runtime::tables_file::TablesFile;
+
+#[derive(clap::Args, Clone)]
+pub struct StudyOptions {
+    /// Seeds per experiment (seed i gives every experiment the same starts).
+    #[arg(long, default_value_t = 30)]
+    pub seeds: usize,
+    /// Where the report, data and pictures go.
+    #[arg(long, default_value = "results")]
+    pub out: PathBuf,
+    /// Replace an existing report in `--out`.
+    #[arg(long)]
+    pub force: bool,
+    /// Continue an interrupted run in `--out`, keeping the seeds it finished.
+    #[arg(long)]
+    pub resume: bool,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Run only the K-th of N disjoint slices of the seeds, writing a partial result to merge.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// Also write every picture as PNG.
+    #[arg(long)]
+    pub png: bool,
+}
+
+fn parse_shard(text: &str) -> Result<(usize, usize), String> {
+    let (k, n) = text.split_once('/').ok_or("write the shard as K/N, for example 2/4")?;
+    let (k, n): (usize, usize) =
+        (k.trim().parse().map_err(|_| "K is not a number")?, n.trim().parse().map_err(|_| "N is not a number")?);
+    if n == 0 || k == 0 || k > n {
+        return Err(format!("shard {k}/{n}: need 1 <= K <= N"));
+    }
+    Ok((k, n))
+}
+
+const JOURNAL: &str = "runs.jsonl";
+
+/// Every (study, seed) job, in a fixed order; a shard takes every N-th.
+pub fn jobs_for(studies: &[Study], seeds: usize, shard: Option<(usize, usize)>) -> Vec<(usize, u64)> {
+    let all = (0..studies.len()).flat_map(|study| (1..=seeds as u64).map(move |seed| (study, seed)));
+    match shard {
+        None => all.collect(),
+        Some((k, n)) => all.enumerate().filter(|(index, _)| index % n == k - 1).map(|(_, job)| job).collect(),
+    }
+}
+
+pub fn run_studies(studies: Vec<Study>, options: &StudyOptions) -> Result<ExitCode, String> {
+    if options.seeds == 0 {
+        return Err("--seeds must be at least 1".into());
+    }
+    let started = Instant::now();
+    let out = &options.out;
+    let journal = out.join(JOURNAL);
+    prepare_output_directory(out, options)?;
+    let mut done: Vec<SeedRuns> = if options.resume && journal.exists() { read_journal(&journal)? } else { Vec::new() };
+    done.retain(|runs| studies.iter().any(|study| study.name == runs.study && study.fingerprint == runs.fingerprint));
+    let jobs: Vec<(usize, u64)> = jobs_for(&studies, options.seeds, options.shard)
+        .into_iter()
+        .filter(|(study, seed)| !done.iter().any(|runs| runs.study == studies[*study].name && runs.seed == *seed))
+        .collect();
+    if options.resume && !done.is_empty() {
+        eprintln!("resuming: {} seed runs already finished, {} to go", done.len(), jobs.len());
+    }
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let flag = interrupted.clone();
+    // A second handler cannot be installed in one process; a failure here only loses Ctrl-C handling.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    let execution = Execution { jobs: options.jobs, quiet: options.quiet, journal: Some(journal.clone()) };
+    let finished = run_jobs(&studies, &jobs, &execution, &interrupted)?;
+    done.extend(finished);
+    if interrupted.load(Ordering::SeqCst) {
+        let command: Vec<String> = std::env::args().collect();
+        eprintln!(
+            "interrupted: {} seed runs are kept in {}; resume with `{} --resume`",
+            done.len(),
+            journal.display(),
+            command.join(" ")
+        );
+        return Ok(ExitCode::from(130));
+    }
+    if let Some((k, n)) = options.shard {
+        eprintln!(
+            "shard {k}/{n}: {} seed runs written to {}; combine every shard with `subsume merge PARTS... --out DIR`",
+            done.len(),
+            journal.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let summaries = studies
+        .iter()
+        .map(|study| summarise(study, options.seeds, &done))
+        .collect::<Result<Vec<StudySummary>, String>>()?;
+    write_report(&studies, &summaries, out, options.png)?;
+    eprintln!(
+        "{} seeds per experiment in {:.1} s; report in {}",
+        options.seeds,
+        started.elapsed().as_secs_f64(),
+        out.join("report.md").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Refuses to mix with, or overwrite, an earlier report unless asked to.
+fn prepare_output_directory(out: &Path, options: &StudyOptions) -> Result<(), String> {
+    let occupied = std::fs::read_dir(out).map(|mut entries| entries.next().is_some()).unwrap_or(false);
+    if occupied && !options.force && !options.resume {
+        return Err(format!(
+            "{} already holds results; pass --force to replace them, --resume to continue them, or choose another --out",
+            out.display()
+        ));
+    }
+    std::fs::create_dir_all(out).map_err(|error| format!("cannot create {}: {error}", out.display()))?;
+    if options.force && !options.resume {
+        let journal = out.join(JOURNAL);
+        if journal.exists() {
+            std::fs::remove_file(&journal).map_err(|error| format!("cannot replace {}: {error}", journal.display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Writes report.md, results.json, results.csv and the pictures, and prints the report.
+pub fn write_report(studies: &[Study], summaries: &[StudySummary], out: &Path, png: bool) -> Result<(), String> {
+    let report = markdown(summaries, "");
+    print!("{report}");
+    write_file(&out.join("report.md"), report.as_bytes(), true)?;
+    write_file(&out.join("results.json"), json(summaries)?.as_bytes(), true)?;
+    write_file(&out.join("results.csv"), csv(summaries).as_bytes(), true)?;
+    let pictures = out.join("pictures");
+    let mut written = Vec::new();
+    let mut save = |name: String, svg: String| -> Result<(), String> {
+        for extension in if png { vec!["svg", "png"] } else { vec!["svg"] } {
+            let path = pictures.join(format!("{name}.{extension}"));
+            write_file(&path, &encode_for_path(&svg, &path)?, true)?;
+        }
+        written.push(name);
+        Ok(())
+    };
+    for (study, summary) in studies.iter().zip(summaries) {
+        for (index, curve) in study.curves.iter().enumerate() {
+            let series: Vec<_> = curve
+                .experiments
+                .iter()
+                .filter_map(|id| {
+                    let experiment = summary.experiments.get(id)?;
+                    Some((experiment.label.clone(), experiment.curves.get(&curve.behavior)?.clone()))
+                })
+                .collect();
+            let every = study
+                .experiments
+                .iter()
+                .find(|experiment| curve.experiments.contains(&experiment.id))
+                .map_or(1.0, |experiment| {
+                    ((u64::from(experiment.trials) * u64::from(experiment.steps)) / 100).max(1) as f64
+                });
+            save(
+                format!("{}-curve-{}-{}", study.name, index + 1, curve.behavior),
+                learning_curves(&curve.title, &format!("{} average reward so far", curve.behavior), &series, every),
+            )?;
+        }
+        for (index, chart) in study.bars.iter().enumerate() {
+            let bars: Vec<_> = chart
+                .experiments
+                .iter()
+                .filter_map(|id| {
+                    let experiment = summary.experiments.get(id)?;
+                    Some((experiment.label.clone(), *experiment.measures.get(&chart.measure)?))
+                })
+                .collect();
+            save(format!("{}-bars-{}", study.name, index + 1), bar_chart(&chart.title, &chart.measure, &bars))?;
+        }
+        for index in &study.trajectories {
+            let experiment = &study.experiments[*index];
+            let svg = trajectory_picture(study, *index)?;
+            save(format!("{}-trajectory-{}", study.name, experiment.id), svg)?;
+        }
+    }
+    Ok(())
+}
+
+/// The robot's path and coverage in the last trial of seed 1 of one experiment.
+fn trajectory_picture(study: &Study, index: usize) -> Result<String, String> {
+    let experiment = &study.experiments[index];
+    let tables = match experiment.load_tables_from {
+        Some(source) => {
+            let learned = &study.experiments[source];
+            let setup = RunSetup {
+                profile: &learned.profile,
+                body: &learned.body,
+                world: &learned.world,
+                protocol: learned.protocol(1),
+                load_tables: None,
+                record_trace: false,
+            };
+            let output = run(&learned.plan, &setup);
+            Some(TablesFile::from_agent(&output.agent, &learned.plan.robot, &learned.plan.state_bits))
+        }
+        None => None,
+    };
+    let setup = RunSetup {
+        profile: &experiment.profile,
+        body: &experiment.body,
+        world: &experiment.world,
+        protocol: experiment.protocol(1),
+        load_tables: tables.as_ref(),
+        record_trace: true,
+    };
+    let output = run(&experiment.plan, &setup);
+    let trace = output.trace.ok_or("internal error: no trace recorded")?;
+    let trial = trace.trials.last().ok_or("internal error: an empty trace")?;
+    let title = format!("{} on {}: trial {} of seed 1", experiment.label, experiment.world.name, trace.trials.len());
+    Ok(map_svg(
+        &experiment.world,
+        &experiment.body,
+        Some((trial, trace.coverage_cell_in, trace.coverage_columns)),
+        &title,
+    ))
+}

@@ -1,0 +1,150 @@
+//! Running a study: one job per (study, seed), each running the study's experiments in order
+//! (so that transfer experiments find the tables their source learned with the same seed).
+//! Jobs run in parallel; every number depends only on the seed, never on the thread count.
+//! Each finished job is appended to a journal, so that an interrupted study resumes.
+
+use crate::study::file::Study;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+use subsume_runtime::protocol::{run, RunSetup};
+use subsume_runtime::tables_file::TablesFile;
+
+/// The measures and learning curves of one experiment run with one seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExperimentRun {
+    pub experiment: String,
+    pub measures: BTreeMap<String, f64>,
+    pub curves: BTreeMap<String, Vec<Option<f64>>>,
+}
+
+/// Everything one seed of one study produced.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedRuns {
+    pub study: String,
+    pub fingerprint: String,
+    pub seed: u64,
+    pub runs: Vec<ExperimentRun>,
+}
+
+/// Runs every experiment of `study` with one seed.
+pub fn run_seed(study: &Study, seed: u64) -> SeedRuns {
+    let mut learned: Vec<Option<TablesFile>> = vec![None; study.experiments.len()];
+    let mut runs = Vec::with_capacity(study.experiments.len());
+    let needed: Vec<bool> = (0..study.experiments.len())
+        .map(|index| study.experiments.iter().any(|experiment| experiment.load_tables_from == Some(index)))
+        .collect();
+    for (index, experiment) in study.experiments.iter().enumerate() {
+        let tables = experiment.load_tables_from.and_then(|source| learned[source].as_ref());
+        let setup = RunSetup {
+            profile: &experiment.profile,
+            body: &experiment.body,
+            world: &experiment.world,
+            protocol: experiment.protocol(seed),
+            load_tables: tables,
+            record_trace: false,
+        };
+        let output = run(&experiment.plan, &setup);
+        if needed[index] {
+            learned[index] =
+                Some(TablesFile::from_agent(&output.agent, &experiment.plan.robot, &experiment.plan.state_bits));
+        }
+        runs.push(ExperimentRun {
+            experiment: experiment.id.clone(),
+            measures: output.report.flat_measures(),
+            curves: output.report.learning_curve.behaviors.clone(),
+        });
+    }
+    SeedRuns { study: study.name.clone(), fingerprint: study.fingerprint.clone(), seed, runs }
+}
+
+pub struct Execution {
+    pub jobs: Option<usize>,
+    pub quiet: bool,
+    /// Append each finished job here (JSON lines).
+    pub journal: Option<PathBuf>,
+}
+
+/// Runs the given (study index, seed) jobs. Stops starting new jobs once `interrupted` is set;
+/// returns what finished, in job order.
+pub fn run_jobs(
+    studies: &[Study],
+    jobs: &[(usize, u64)],
+    execution: &Execution,
+    interrupted: &AtomicBool,
+) -> Result<Vec<SeedRuns>, String> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(threads) = execution.jobs {
+        builder = builder.num_threads(threads.max(1));
+    }
+    let pool = builder.build().map_err(|error| format!("cannot start worker threads: {error}"))?;
+    let progress = ProgressBar::new(jobs.len() as u64);
+    if execution.quiet || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        progress.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    progress.set_style(
+        ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} seeds, {elapsed} elapsed, ~{eta} left")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    progress.set_message(studies.iter().map(|study| study.name.as_str()).collect::<Vec<_>>().join(" + "));
+    let journal = match &execution.journal {
+        Some(path) => Some(Mutex::new(
+            std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(path)
+                .map_err(|error| format!("cannot open {}: {error}", path.display()))?,
+        )),
+        None => None,
+    };
+    let journal_error: Mutex<Option<String>> = Mutex::new(None);
+    let results: Vec<Option<SeedRuns>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|(study, seed)| {
+                if interrupted.load(Ordering::SeqCst) {
+                    return None;
+                }
+                let runs = run_seed(&studies[*study], *seed);
+                if let Some(journal) = &journal {
+                    let line = serde_json::to_string(&runs).unwrap_or_default();
+                    let mut file = journal.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+                    if let Err(error) = writeln!(file, "{line}").and_then(|()| file.flush()) {
+                        *journal_error.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) =
+                            Some(error.to_string());
+                    }
+                }
+                progress.inc(1);
+                Some(runs)
+            })
+            .collect()
+    });
+    progress.finish_and_clear();
+    if let Some(error) = journal_error.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner()) {
+        return Err(format!("cannot write the journal of finished runs: {error}"));
+    }
+    Ok(results.into_iter().flatten().collect())
+}
+
+/// Reads a journal or partial file of finished jobs (JSON lines), skipping a torn last line.
+pub fn read_journal(path: &std::path::Path) -> Result<Vec<SeedRuns>, String> {
+    let text = std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+    let mut runs = Vec::new();
+    let lines: Vec<&str> = text.lines().filter(|line| !line.trim().is_empty()).collect();
+    for (index, line) in lines.iter().enumerate() {
+        match serde_json::from_str::<SeedRuns>(line) {
+            Ok(seed_runs) => runs.push(seed_runs),
+            // An interruption can cut the last line short; every earlier line must be whole.
+            Err(_) if index + 1 == lines.len() => {}
+            Err(error) => {
+                return Err(format!("{}:{}: not a record of finished runs: {error}", path.display(), index + 1))
+            }
+        }
+    }
+    Ok(runs)
+}

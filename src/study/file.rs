@@ -1,0 +1,468 @@
+//! The study file: experiments (architecture, world, protocol, overrides, tables to load), the
+//! published figures to print beside ours, the comparisons whose direction must hold, and the
+//! pictures to draw. Everything is checked before any run starts; errors name file and line.
+
+use crate::embedded::{self, Origin};
+use crate::inputs::{print_diagnostics, profile_library_for, world_from_text};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use subsume_dsl::overrides::{apply_override, check_overridden_plan};
+use subsume_dsl::plan::Plan;
+use subsume_dsl::robot::RobotProfile;
+use subsume_dsl::source::SourceFile;
+use subsume_runtime::agent::Agent;
+use subsume_runtime::body::RobotBody;
+use subsume_runtime::codec::StateCodec;
+use subsume_runtime::protocol::{Protocol, RunReport};
+use subsume_runtime::world::World;
+use toml::Spanned;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StudyFile {
+    name: String,
+    title: String,
+    #[serde(default)]
+    description: String,
+    experiments: Vec<ExperimentFile>,
+    #[serde(default)]
+    figures: Vec<FigureFile>,
+    #[serde(default)]
+    comparisons: Vec<ComparisonFile>,
+    #[serde(default)]
+    curves: Vec<CurveFile>,
+    #[serde(default)]
+    bars: Vec<BarsFile>,
+    #[serde(default)]
+    trajectories: Vec<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExperimentFile {
+    id: Spanned<String>,
+    #[serde(default)]
+    label: String,
+    architecture: Spanned<String>,
+    world: Spanned<String>,
+    trials: Spanned<u32>,
+    steps: Spanned<u32>,
+    #[serde(default)]
+    set: Vec<Spanned<String>>,
+    #[serde(default)]
+    load_tables_from: Option<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FigureFile {
+    table: String,
+    row: String,
+    experiment: Spanned<String>,
+    measure: Spanned<String>,
+    published: f64,
+    #[serde(default)]
+    source: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ComparisonFile {
+    claim: String,
+    source: String,
+    measure: Spanned<String>,
+    a: Spanned<String>,
+    b: Spanned<String>,
+    expect: Expectation,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CurveFile {
+    title: String,
+    behavior: Spanned<String>,
+    experiments: Vec<Spanned<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BarsFile {
+    title: String,
+    measure: Spanned<String>,
+    experiments: Vec<Spanned<String>>,
+}
+
+/// What a comparison claims: A ahead (larger), B ahead, or A not ahead.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Expectation {
+    AAhead,
+    BAhead,
+    ANotAhead,
+}
+
+/// A checked study, ready to run.
+#[derive(Debug, Clone)]
+pub struct Study {
+    pub name: String,
+    pub title: String,
+    pub description: String,
+    /// A hash of the study's text and every file it uses, so that partial results of one
+    /// version of a study are never merged with another's.
+    pub fingerprint: String,
+    pub experiments: Vec<Experiment>,
+    pub figures: Vec<Figure>,
+    pub comparisons: Vec<Comparison>,
+    pub curves: Vec<Curve>,
+    pub bars: Vec<Bars>,
+    pub trajectories: Vec<usize>,
+}
+
+#[derive(Debug, Clone)]
+pub struct Experiment {
+    pub id: String,
+    pub label: String,
+    pub plan: Plan,
+    pub profile: Arc<RobotProfile>,
+    pub body: Arc<RobotBody>,
+    pub world: Arc<World>,
+    pub trials: u32,
+    pub steps: u32,
+    /// Reload the tables this earlier experiment learned with the same seed, before every trial.
+    pub load_tables_from: Option<usize>,
+}
+
+impl Experiment {
+    pub fn protocol(&self, seed: u64) -> Protocol {
+        Protocol { trials: self.trials, steps: self.steps, seed }
+    }
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Figure {
+    pub table: String,
+    pub row: String,
+    pub experiment: String,
+    pub measure: String,
+    pub published: f64,
+    pub source: String,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Comparison {
+    pub claim: String,
+    pub source: String,
+    pub measure: String,
+    pub a: String,
+    pub b: String,
+    pub expect: Expectation,
+}
+
+#[derive(Debug, Clone)]
+pub struct Curve {
+    pub title: String,
+    pub behavior: String,
+    pub experiments: Vec<String>,
+}
+
+#[derive(Debug, Clone)]
+pub struct Bars {
+    pub title: String,
+    pub measure: String,
+    pub experiments: Vec<String>,
+}
+
+/// Where in the study file a value was written, as `path:line:col`.
+struct Located<'a> {
+    origin: &'a str,
+    text: &'a str,
+}
+
+impl Located<'_> {
+    fn at<T>(&self, spanned: &Spanned<T>) -> String {
+        let source = SourceFile::new(self.origin, self.text);
+        let (line, column) = source.line_column(spanned.span().start);
+        format!("{}:{line}:{column}", self.origin)
+    }
+}
+
+/// Loads and checks a study: every file it names exists and compiles, every override and
+/// measure is valid, tables load only into experiments that can take them. All problems are
+/// gathered; none of them lets a run start.
+pub fn load_study(base: &Path, path: &str) -> Result<Study, String> {
+    let (origin, text) = embedded::read(base, path)?;
+    load_study_text(origin, &text)
+}
+
+/// Checks a study given as text; paths in it are relative to the origin's directory.
+pub fn load_study_text(origin: Origin, text: &str) -> Result<Study, String> {
+    let text = text.to_string();
+    let origin_name = origin.describe();
+    let parsed: StudyFile = toml::from_str(&text).map_err(|error| {
+        let location = error
+            .span()
+            .map(|span| {
+                let (line, column) = SourceFile::new(&origin_name, &text).line_column(span.start);
+                format!("{origin_name}:{line}:{column}")
+            })
+            .unwrap_or_else(|| origin_name.clone());
+        format!("{location}: {}", error.message())
+    })?;
+    let located = Located { origin: &origin_name, text: &text };
+    let directory = match &origin {
+        Origin::Disk(path) => path.parent().map(Path::to_path_buf).unwrap_or_default(),
+        Origin::Builtin(name) => Path::new(name).parent().map(Path::to_path_buf).unwrap_or_default(),
+    };
+    let mut problems: Vec<String> = Vec::new();
+    let mut fingerprint_text = text.clone();
+    let mut experiments: Vec<Experiment> = Vec::new();
+    for experiment in &parsed.experiments {
+        let id = experiment.id.get_ref().clone();
+        if experiments.iter().any(|earlier| earlier.id == id) {
+            problems.push(format!("{}: experiment `{id}` is defined twice", located.at(&experiment.id)));
+            continue;
+        }
+        match load_experiment(&directory, experiment, &experiments, &located, &mut fingerprint_text) {
+            Ok(loaded) => experiments.push(loaded),
+            Err(mut errors) => problems.append(&mut errors),
+        }
+    }
+    let ids: Vec<&str> = experiments.iter().map(|experiment| experiment.id.as_str()).collect();
+    let find = |name: &Spanned<String>, problems: &mut Vec<String>| -> Option<usize> {
+        let found = ids.iter().position(|id| *id == name.get_ref());
+        if found.is_none() {
+            let hint = subsume_dsl::suggest::did_you_mean(name.get_ref(), ids.iter().copied())
+                .map_or(String::new(), |hint| format!("; {hint}"));
+            problems.push(format!("{}: no experiment `{}`{hint}", located.at(name), name.get_ref()));
+        }
+        found
+    };
+    let check_measure = |experiment: usize, measure: &Spanned<String>, problems: &mut Vec<String>| {
+        let names = RunReport::measure_names(
+            &experiments[experiment].plan.behaviors.iter().map(|behavior| behavior.name.clone()).collect::<Vec<_>>(),
+        );
+        if !names.iter().any(|name| name == measure.get_ref()) {
+            let hint = subsume_dsl::suggest::did_you_mean(measure.get_ref(), names.iter().map(String::as_str))
+                .map_or(String::new(), |hint| format!("; {hint}"));
+            problems.push(format!(
+                "{}: experiment `{}` has no measure `{}`{hint}",
+                located.at(measure),
+                experiments[experiment].id,
+                measure.get_ref()
+            ));
+        }
+    };
+    let mut figures = Vec::new();
+    for figure in &parsed.figures {
+        if let Some(index) = find(&figure.experiment, &mut problems) {
+            check_measure(index, &figure.measure, &mut problems);
+            figures.push(Figure {
+                table: figure.table.clone(),
+                row: figure.row.clone(),
+                experiment: figure.experiment.get_ref().clone(),
+                measure: figure.measure.get_ref().clone(),
+                published: figure.published,
+                source: figure.source.clone(),
+            });
+        }
+    }
+    let mut comparisons = Vec::new();
+    for comparison in &parsed.comparisons {
+        let (a, b) = (find(&comparison.a, &mut problems), find(&comparison.b, &mut problems));
+        if let (Some(a), Some(b)) = (a, b) {
+            check_measure(a, &comparison.measure, &mut problems);
+            check_measure(b, &comparison.measure, &mut problems);
+            comparisons.push(Comparison {
+                claim: comparison.claim.clone(),
+                source: comparison.source.clone(),
+                measure: comparison.measure.get_ref().clone(),
+                a: comparison.a.get_ref().clone(),
+                b: comparison.b.get_ref().clone(),
+                expect: comparison.expect,
+            });
+        }
+    }
+    let mut curves = Vec::new();
+    for curve in &parsed.curves {
+        let members: Vec<Option<usize>> = curve.experiments.iter().map(|id| find(id, &mut problems)).collect();
+        for index in members.iter().flatten() {
+            if !experiments[*index].plan.behaviors.iter().any(|behavior| &behavior.name == curve.behavior.get_ref()) {
+                problems.push(format!(
+                    "{}: experiment `{}` has no behavior `{}`",
+                    located.at(&curve.behavior),
+                    experiments[*index].id,
+                    curve.behavior.get_ref()
+                ));
+            }
+        }
+        curves.push(Curve {
+            title: curve.title.clone(),
+            behavior: curve.behavior.get_ref().clone(),
+            experiments: curve.experiments.iter().map(|id| id.get_ref().clone()).collect(),
+        });
+    }
+    let mut bars = Vec::new();
+    for chart in &parsed.bars {
+        for id in &chart.experiments {
+            if let Some(index) = find(id, &mut problems) {
+                check_measure(index, &chart.measure, &mut problems);
+            }
+        }
+        bars.push(Bars {
+            title: chart.title.clone(),
+            measure: chart.measure.get_ref().clone(),
+            experiments: chart.experiments.iter().map(|id| id.get_ref().clone()).collect(),
+        });
+    }
+    let trajectories = parsed.trajectories.iter().filter_map(|id| find(id, &mut problems)).collect();
+    if !problems.is_empty() {
+        return Err(format!("{origin_name} is not a valid study; nothing was run:\n  {}", problems.join("\n  ")));
+    }
+    Ok(Study {
+        name: parsed.name,
+        title: parsed.title,
+        description: parsed.description,
+        fingerprint: fingerprint(&fingerprint_text),
+        experiments,
+        figures,
+        comparisons,
+        curves,
+        bars,
+        trajectories,
+    })
+}
+
+fn load_experiment(
+    directory: &Path,
+    experiment: &ExperimentFile,
+    earlier: &[Experiment],
+    located: &Located,
+    fingerprint_text: &mut String,
+) -> Result<Experiment, Vec<String>> {
+    let id = experiment.id.get_ref();
+    let mut problems = Vec::new();
+    if *experiment.trials.get_ref() == 0 || *experiment.steps.get_ref() == 0 {
+        problems.push(format!(
+            "{}: experiment `{id}` needs at least one trial and one step",
+            located.at(&experiment.trials)
+        ));
+    }
+    let architecture = embedded::read(directory, experiment.architecture.get_ref());
+    let world = embedded::read(directory, experiment.world.get_ref());
+    let ((architecture_origin, architecture_text), (world_origin, world_text)) = match (architecture, world) {
+        (Ok(architecture), Ok(world)) => (architecture, world),
+        (architecture, world) => {
+            if let Err(error) = architecture {
+                problems.push(format!("{}: {error}", located.at(&experiment.architecture)));
+            }
+            if let Err(error) = world {
+                problems.push(format!("{}: {error}", located.at(&experiment.world)));
+            }
+            return Err(problems);
+        }
+    };
+    fingerprint_text.push_str(&architecture_text);
+    fingerprint_text.push_str(&world_text);
+    let architecture_path = match &architecture_origin {
+        Origin::Disk(path) => path.clone(),
+        Origin::Builtin(name) => PathBuf::from(name),
+    };
+    let library = profile_library_for(&architecture_path);
+    let (source, compiled) =
+        subsume_dsl::compile_bytes(&architecture_origin.describe(), architecture_text.as_bytes(), &library);
+    let Some(mut plan) = compiled.plan.clone() else {
+        print_diagnostics(&source, &compiled);
+        problems.push(format!(
+            "{}: {} has errors (shown above)",
+            located.at(&experiment.architecture),
+            architecture_origin.describe()
+        ));
+        return Err(problems);
+    };
+    let profile = match library.find(&plan.robot) {
+        Ok(Some(profile)) => profile,
+        Ok(None) => {
+            problems.push(format!("{}: unknown robot `{}`", located.at(&experiment.architecture), plan.robot));
+            return Err(problems);
+        }
+        Err(error) => {
+            problems.push(format!("{}: {error}", located.at(&experiment.architecture)));
+            return Err(problems);
+        }
+    };
+    fingerprint_text.push_str(&format!("{profile:?}"));
+    for text in &experiment.set {
+        if let Err((_, diagnostics)) = apply_override(&mut plan, text.get_ref(), Some(&profile)) {
+            let messages: Vec<String> = diagnostics
+                .iter()
+                .map(|diagnostic| format!("{} {}", diagnostic.code.as_str(), diagnostic.message))
+                .collect();
+            problems.push(format!("{}: override `{}`: {}", located.at(text), text.get_ref(), messages.join("; ")));
+        }
+    }
+    if let Err(error) = check_overridden_plan(&plan) {
+        problems.push(format!("{}: {error}", located.at(&experiment.id)));
+    }
+    let body = RobotBody::from_profile(&profile);
+    let world = match world_from_text(&world_origin.describe(), &world_text, &body) {
+        Ok(world) => world,
+        Err(error) => {
+            problems.push(format!("{}: {error}", located.at(&experiment.world)));
+            return Err(problems);
+        }
+    };
+    let load_tables_from = match &experiment.load_tables_from {
+        None => None,
+        Some(source) => match earlier.iter().position(|earlier| earlier.id == *source.get_ref()) {
+            None => {
+                problems.push(format!(
+                    "{}: `load_tables_from` names `{}`, which is not an experiment defined above this one",
+                    located.at(source),
+                    source.get_ref()
+                ));
+                None
+            }
+            Some(index) => {
+                let learned = Agent::from_plan(&earlier[index].plan, StateCodec::from_profile(&earlier[index].profile));
+                let tables = subsume_runtime::tables_file::TablesFile::from_agent(
+                    &learned,
+                    &earlier[index].plan.robot,
+                    &earlier[index].plan.state_bits,
+                );
+                let probe = Agent::from_plan(&plan, StateCodec::from_profile(&profile));
+                if let Err(error) = tables.check_fits(
+                    &probe,
+                    &plan.robot,
+                    &plan.state_bits,
+                    &format!("tables of `{}`", source.get_ref()),
+                ) {
+                    problems.push(format!("{}: {error}", located.at(source)));
+                }
+                Some(index)
+            }
+        },
+    };
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    Ok(Experiment {
+        id: id.clone(),
+        label: if experiment.label.is_empty() { id.clone() } else { experiment.label.clone() },
+        plan,
+        profile: Arc::new(profile),
+        body: Arc::new(body),
+        world: Arc::new(world),
+        trials: *experiment.trials.get_ref(),
+        steps: *experiment.steps.get_ref(),
+        load_tables_from,
+    })
+}
+
+/// FNV-1a over the text, as 16 hex digits: stable across platforms and versions.
+fn fingerprint(text: &str) -> String {
+    let hash = text
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325u64, |hash, byte| (hash ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3));
+    format!("{hash:016x}")
+}

@@ -1,0 +1,13 @@
+//! Studies: experiments described as data, run over many seeds in parallel, summarised with
+//! confidence intervals beside the published figures, and drawn.
+//!
+//! [`file`] reads and checks a study before anything runs; [`execute`] runs its seeds;
+//! [`stats`] computes intervals and verdicts; [`summary`] aggregates runs into the report
+//! data; [`write`] turns that into Markdown, JSON, CSV; [`plots`] draws it.
+
+pub mod execute;
+pub mod file;
+pub mod plots;
+pub mod stats;
+pub mod summary;
+pub mod write;
