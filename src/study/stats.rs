@@ -119,7 +119,8 @@ mod tests {
 
     #[test]
     fn probability_of_improvement_counts_ties_as_half() {
-        assert_eq!(probability_a_beats_b(&[2.0, 3.0], &[1.0, 3.0]), (1.0 + 1.0 + 1.0 + 0.5) / 4.0);
+        // Pairs (2,1) win, (2,3) lose, (3,1) win, (3,3) tie: 2.5 of 4.
+        assert_eq!(probability_a_beats_b(&[2.0, 3.0], &[1.0, 3.0]), 2.5 / 4.0);
     }
 
     #[test]
