@@ -93,7 +93,9 @@ struct BarsFile {
     experiments: Vec<Spanned<String>>,
 }
 
-/// What a comparison claims: A ahead (larger), B ahead, or A not ahead.
+/// What a comparison claims: A ahead (larger), B ahead, or A not ahead. The variant names
+/// mirror the words of the study file (`a_ahead`, `b_ahead`, `a_not_ahead`).
+#[allow(clippy::enum_variant_names)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Expectation {
