@@ -72,19 +72,19 @@ pub fn run_csv(report: &RunReport) -> String {
     let mut out = String::from("scope,name,measure,value\n");
     let m = &report.measures;
     for (measure, value) in [
-        ("moves", m.moves as f64),
-        ("distance_ft", m.distance_ft),
-        ("average_move_in", m.average_move_in),
-        ("area_sqft", m.area_sqft),
-        ("entries_per_move", m.entries_per_move),
-        ("box_touches", m.box_touches as f64),
-        ("box_distance_ft", m.box_distance_ft),
-        ("box_pushing_steps", m.box_pushing_steps as f64),
-        ("zero_reward_pct", m.zero_reward_pct.unwrap_or(f64::NAN)),
-        ("stall_moves", m.stall_moves as f64),
-        ("idle_steps", m.idle_steps as f64),
+        ("moves", Some(m.moves as f64)),
+        ("distance_ft", Some(m.distance_ft)),
+        ("average_move_in", Some(m.average_move_in)),
+        ("area_sqft", Some(m.area_sqft)),
+        ("entries_per_move", Some(m.entries_per_move)),
+        ("box_touches", Some(m.box_touches as f64)),
+        ("box_distance_ft", Some(m.box_distance_ft)),
+        ("box_pushing_steps", Some(m.box_pushing_steps as f64)),
+        ("zero_reward_pct", m.zero_reward_pct),
+        ("stall_moves", Some(m.stall_moves as f64)),
+        ("idle_steps", Some(m.idle_steps as f64)),
     ] {
-        let _ = writeln!(out, "robot,,{measure},{value}");
+        let _ = writeln!(out, "robot,,{measure},{}", value.map_or(String::new(), |value| value.to_string()));
     }
     for name in &report.behavior_order {
         let Some(b) = report.behaviors.get(name) else { continue };

@@ -1,34 +1,8 @@
 //! The `subsume` binary as a user drives it: exit codes, outputs, and refusals.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn subsume(arguments: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_subsume"))
-        .args(arguments)
-        .current_dir(workspace())
-        .output()
-        .expect("the binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let directory = std::env::temp_dir().join(format!("subsume-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&directory);
-    std::fs::create_dir_all(&directory).unwrap();
-    directory
-}
-
-fn text(output: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr))
-}
-
-fn path_str(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
+use common::*;
 
 #[test]
 fn check_accepts_the_shipped_architectures_and_rejects_broken_ones() {
@@ -65,7 +39,7 @@ fn compile_emits_dot_and_json() {
 
 #[test]
 fn every_architecture_runs_on_every_world_deterministically() {
-    let directory = scratch("runs");
+    let directory = scratch("runs", true);
     for architecture in [
         "obelix3",
         "obelix6",
@@ -122,7 +96,7 @@ fn every_architecture_runs_on_every_world_deterministically() {
 
 #[test]
 fn a_user_written_architecture_runs() {
-    let directory = scratch("custom");
+    let directory = scratch("custom", true);
     let arch = directory.join("spinner.arch");
     std::fs::write(
         &arch,
@@ -158,7 +132,7 @@ fn a_user_written_architecture_runs() {
 
 #[test]
 fn tables_round_trip_and_refuse_the_wrong_architecture() {
-    let directory = scratch("tables");
+    let directory = scratch("tables", true);
     let tables = directory.join("obelix3.tables.json");
     let run = |extra: &[&str]| {
         let mut arguments = vec![
@@ -205,7 +179,7 @@ fn tables_round_trip_and_refuse_the_wrong_architecture() {
 
 #[test]
 fn render_draws_worlds_and_traces_and_rejects_broken_worlds() {
-    let directory = scratch("render");
+    let directory = scratch("render", true);
     for world in ["original", "cluttered", "sparse"] {
         let picture = directory.join(format!("{world}.svg"));
         let output = subsume(&["render", &format!("worlds/{world}.toml"), "-o", path_str(&picture)]);
@@ -243,4 +217,28 @@ fn render_draws_worlds_and_traces_and_rejects_broken_worlds() {
         let shown = text(&output);
         assert!(shown.contains("broken.toml") && shown.contains(field), "{shown}");
     }
+}
+
+#[test]
+fn dense_and_sparse_tables_give_the_same_run() {
+    let directory = scratch("storage", true);
+    let run = |storage: &str| {
+        let path = directory.join(format!("{storage}.json"));
+        let setting = format!("learner.table={storage}");
+        let output = subsume(&[
+            "run",
+            "architectures/obelix6.arch",
+            "--world",
+            "worlds/original.toml",
+            "--seed",
+            "3",
+            "--set",
+            &setting,
+            "--json",
+            path_str(&path),
+        ]);
+        assert!(output.status.success(), "{}", text(&output));
+        std::fs::read_to_string(path).unwrap()
+    };
+    assert!(run("dense") == run("sparse"), "dense and sparse tables must learn the same values");
 }

@@ -1,33 +1,10 @@
 //! Studies end to end: reproduce, thread counts, shards and merge, resume, bad study files, ab.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn subsume(arguments: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_subsume"))
-        .args(arguments)
-        .current_dir(workspace())
-        .output()
-        .expect("the binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let directory = std::env::temp_dir().join(format!("subsume-studies-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&directory);
-    directory
-}
-
-fn text(output: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&output.stdout), String::from_utf8_lossy(&output.stderr))
-}
-
-fn path(path: &Path) -> &str {
-    path.to_str().unwrap()
-}
+use common::*;
+use std::path::Path;
+use std::process::Command;
 
 fn results(directory: &Path) -> String {
     std::fs::read_to_string(directory.join("results.json")).expect("results.json written")
@@ -35,8 +12,8 @@ fn results(directory: &Path) -> String {
 
 #[test]
 fn reproduce_writes_the_report_and_the_same_numbers_whatever_the_thread_count() {
-    let (one, two) = (scratch("jobs1"), scratch("jobs2"));
-    let output = subsume(&["reproduce", "--seeds", "2", "--jobs", "1", "--quiet", "--out", path(&one)]);
+    let (one, two) = (scratch("jobs1", false), scratch("jobs2", false));
+    let output = subsume(&["reproduce", "--seeds", "2", "--jobs", "1", "--quiet", "--out", path_str(&one)]);
     assert!(output.status.success(), "{}", text(&output));
     let shown = text(&output);
     for table in
@@ -54,10 +31,10 @@ fn reproduce_writes_the_report_and_the_same_numbers_whatever_the_thread_count() 
     ] {
         assert!(one.join(file).is_file(), "{file} missing");
     }
-    let output = subsume(&["reproduce", "--seeds", "2", "--jobs", "2", "--quiet", "--out", path(&two)]);
+    let output = subsume(&["reproduce", "--seeds", "2", "--jobs", "2", "--quiet", "--out", path_str(&two)]);
     assert!(output.status.success(), "{}", text(&output));
     assert!(results(&one) == results(&two), "the thread count changed a number");
-    let refused = subsume(&["reproduce", "--seeds", "2", "--quiet", "--out", path(&one)]);
+    let refused = subsume(&["reproduce", "--seeds", "2", "--quiet", "--out", path_str(&one)]);
     assert_eq!(refused.status.code(), Some(1));
     assert!(text(&refused).contains("--force"), "{}", text(&refused));
 }
@@ -65,34 +42,46 @@ fn reproduce_writes_the_report_and_the_same_numbers_whatever_the_thread_count() 
 #[test]
 fn shards_merge_into_the_unsharded_report_and_a_resumed_run_completes() {
     let study = "tests/studies/small.toml";
-    let (whole, first, second, merged, resumed) =
-        (scratch("whole"), scratch("shard1"), scratch("shard2"), scratch("merged"), scratch("resumed"));
-    let output = subsume(&["study", study, "--seeds", "5", "--quiet", "--out", path(&whole)]);
+    let (whole, first, second, merged, resumed) = (
+        scratch("whole", false),
+        scratch("shard1", false),
+        scratch("shard2", false),
+        scratch("merged", false),
+        scratch("resumed", false),
+    );
+    let output = subsume(&["study", study, "--seeds", "5", "--quiet", "--out", path_str(&whole)]);
     assert!(output.status.success(), "{}", text(&output));
     for (shard, directory) in [("1/2", &first), ("2/2", &second)] {
-        let output = subsume(&["study", study, "--seeds", "5", "--quiet", "--shard", shard, "--out", path(directory)]);
+        let output =
+            subsume(&["study", study, "--seeds", "5", "--quiet", "--shard", shard, "--out", path_str(directory)]);
         assert!(output.status.success(), "{}", text(&output));
         assert!(!directory.join("results.json").exists(), "a shard writes only its partial runs");
     }
     let output = subsume(&[
         "merge",
-        path(&first.join("runs.jsonl")),
-        path(&second.join("runs.jsonl")),
+        path_str(&first.join("runs.jsonl")),
+        path_str(&second.join("runs.jsonl")),
         "--study",
         study,
         "--out",
-        path(&merged),
+        path_str(&merged),
     ]);
     assert!(output.status.success(), "{}", text(&output));
     assert!(results(&whole) == results(&merged), "sharded and unsharded runs differ");
-    let output =
-        subsume(&["merge", path(&first.join("runs.jsonl")), "--study", study, "--out", path(&scratch("half"))]);
+    let output = subsume(&[
+        "merge",
+        path_str(&first.join("runs.jsonl")),
+        "--study",
+        study,
+        "--out",
+        path_str(&scratch("half", false)),
+    ]);
     assert_eq!(output.status.code(), Some(1), "a missing shard must be refused");
     assert!(text(&output).contains("missing"), "{}", text(&output));
     // An interrupted run leaves a journal; here shard 1's stands in for it.
     std::fs::create_dir_all(&resumed).unwrap();
     std::fs::copy(first.join("runs.jsonl"), resumed.join("runs.jsonl")).unwrap();
-    let output = subsume(&["study", study, "--seeds", "5", "--quiet", "--resume", "--out", path(&resumed)]);
+    let output = subsume(&["study", study, "--seeds", "5", "--quiet", "--resume", "--out", path_str(&resumed)]);
     assert!(output.status.success(), "{}", text(&output));
     assert!(text(&output).contains("resuming"), "{}", text(&output));
     assert!(results(&whole) == results(&resumed), "a resumed run differs");
@@ -100,7 +89,7 @@ fn shards_merge_into_the_unsharded_report_and_a_resumed_run_completes() {
 
 #[test]
 fn a_bad_study_is_rejected_before_any_run_with_file_and_line() {
-    let directory = scratch("bad");
+    let directory = scratch("bad", false);
     std::fs::create_dir_all(&directory).unwrap();
     let good = std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
         .unwrap()
@@ -121,7 +110,7 @@ fn a_bad_study_is_rejected_before_any_run_with_file_and_line() {
         let file = directory.join("broken.toml");
         std::fs::write(&file, broken).unwrap();
         let out = directory.join("out");
-        let output = subsume(&["study", path(&file), "--seeds", "2", "--quiet", "--out", path(&out)]);
+        let output = subsume(&["study", path_str(&file), "--seeds", "2", "--quiet", "--out", path_str(&out)]);
         assert_eq!(output.status.code(), Some(1));
         let shown = text(&output);
         assert!(
@@ -134,7 +123,7 @@ fn a_bad_study_is_rejected_before_any_run_with_file_and_line() {
 
 #[test]
 fn ab_prints_verdicts_and_writes_the_documented_json() {
-    let directory = scratch("ab");
+    let directory = scratch("ab", false);
     std::fs::create_dir_all(&directory).unwrap();
     let json = directory.join("ab.json");
     let plot = directory.join("ab.svg");
@@ -152,9 +141,9 @@ fn ab_prints_verdicts_and_writes_the_documented_json() {
         "300",
         "--quiet",
         "--json",
-        path(&json),
+        path_str(&json),
         "--plot",
-        path(&plot),
+        path_str(&plot),
     ]);
     assert!(output.status.success(), "{}", text(&output));
     let shown = text(&output);
@@ -177,9 +166,19 @@ fn ab_prints_verdicts_and_writes_the_documented_json() {
 #[cfg(unix)]
 #[test]
 fn ctrl_c_keeps_the_finished_runs_and_says_how_to_resume() {
-    let out = scratch("interrupted");
+    let out = scratch("interrupted", false);
     let child = Command::new(env!("CARGO_BIN_EXE_subsume"))
-        .args(["study", "tests/studies/small.toml", "--seeds", "2000", "--jobs", "1", "--quiet", "--out", path(&out)])
+        .args([
+            "study",
+            "tests/studies/small.toml",
+            "--seeds",
+            "2000",
+            "--jobs",
+            "1",
+            "--quiet",
+            "--out",
+            path_str(&out),
+        ])
         .current_dir(workspace())
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())

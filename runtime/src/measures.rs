@@ -71,7 +71,7 @@ pub struct RobotTally {
     pub idle_steps: u64,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RobotMeasures {
     pub moves: u64,
     pub distance_ft: f64,
@@ -89,7 +89,7 @@ pub struct RobotMeasures {
     pub idle_steps: u64,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct BehaviorMeasures {
     pub steps: u64,
     pub average_reward: Option<f64>,

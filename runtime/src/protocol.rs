@@ -76,31 +76,14 @@ impl RunReport {
         flat
     }
 
-    /// The measure names a report of this architecture can have, for checking a study.
+    /// The measure names a report of this architecture can have, for checking a study. Read
+    /// off the serialised measure types, so the list can never drift from what `--json` writes.
     pub fn measure_names(behaviors: &[String]) -> Vec<String> {
-        let robot = [
-            "moves",
-            "distance_ft",
-            "average_move_in",
-            "area_sqft",
-            "entries_per_move",
-            "box_touches",
-            "box_distance_ft",
-            "box_pushing_steps",
-            "zero_reward_pct",
-            "stall_moves",
-            "idle_steps",
-        ];
-        let behavior = [
-            "steps",
-            "average_reward",
-            "performance_rating",
-            "active_pct",
-            "zero_reward_pct",
-            "states_reached",
-            "entries_reached",
-            "entries_per_move",
-        ];
+        let keys = |value: serde_json::Value| -> Vec<String> {
+            value.as_object().map(|object| object.keys().cloned().collect()).unwrap_or_default()
+        };
+        let robot = keys(serde_json::to_value(RobotMeasures::default()).unwrap_or_default());
+        let behavior = keys(serde_json::to_value(BehaviorMeasures::default()).unwrap_or_default());
         let mut names: Vec<String> = robot.iter().map(|name| format!("measures.{name}")).collect();
         for name in behaviors {
             names.extend(behavior.iter().map(|measure| format!("behaviors.{name}.{measure}")));

@@ -199,34 +199,28 @@ pub fn write_report(studies: &[Study], summaries: &[StudySummary], out: &Path, p
     Ok(())
 }
 
-/// The robot's path and coverage in the last trial of seed 1 of one experiment.
+/// The robot's path and coverage in the last trial of seed 1 of one experiment (after its
+/// source experiment, for a transfer experiment, so that it loads the same tables).
 fn trajectory_picture(study: &Study, index: usize) -> Result<String, String> {
-    let experiment = &study.experiments[index];
-    let tables = match experiment.load_tables_from {
-        Some(source) => {
-            let learned = &study.experiments[source];
+    let run_seed_one =
+        |experiment: &crate::study::file::Experiment, tables: Option<&TablesFile>, record_trace: bool| {
             let setup = RunSetup {
-                profile: &learned.profile,
-                body: &learned.body,
-                world: &learned.world,
-                protocol: learned.protocol(1),
-                load_tables: None,
-                record_trace: false,
+                profile: &experiment.profile,
+                body: &experiment.body,
+                world: &experiment.world,
+                protocol: experiment.protocol(1),
+                load_tables: tables,
+                record_trace,
             };
-            let output = run(&learned.plan, &setup);
-            Some(TablesFile::from_agent(&output.agent, &learned.plan.robot, &learned.plan.state_bits))
-        }
-        None => None,
-    };
-    let setup = RunSetup {
-        profile: &experiment.profile,
-        body: &experiment.body,
-        world: &experiment.world,
-        protocol: experiment.protocol(1),
-        load_tables: tables.as_ref(),
-        record_trace: true,
-    };
-    let output = run(&experiment.plan, &setup);
+            run(&experiment.plan, &setup)
+        };
+    let experiment = &study.experiments[index];
+    let tables = experiment.load_tables_from.map(|source| {
+        let learned = &study.experiments[source];
+        let output = run_seed_one(learned, None, false);
+        TablesFile::from_agent(&output.agent, &learned.plan.robot, &learned.plan.state_bits)
+    });
+    let output = run_seed_one(experiment, tables.as_ref(), true);
     let trace = output.trace.ok_or("internal error: no trace recorded")?;
     let trial = trace.trials.last().ok_or("internal error: an empty trace")?;
     let title = format!("{} on {}: trial {} of seed 1", experiment.label, experiment.world.name, trace.trials.len());
