@@ -29,7 +29,7 @@ pub fn plan_text(plan: &Plan) -> String {
             Control::Learned(learner) => {
                 let _ = writeln!(
                     out,
-                    "  learner: method {}, beta {}, gamma {}, explore {}, generalize {}, backup {}, table {}",
+                    "  learner: method {}, beta {}, gamma {}, explore {}, generalize {}, backup {}, table {}, spread {}",
                     method_text(&learner.method),
                     learner.beta,
                     learner.gamma,
@@ -39,6 +39,10 @@ pub fn plan_text(plan: &Plan) -> String {
                     match learner.table {
                         TableStorage::Dense => "dense",
                         TableStorage::Sparse => "sparse",
+                    },
+                    match learner.spread {
+                        Spread::All => "all",
+                        Spread::Existing => "existing",
                     }
                 );
             }

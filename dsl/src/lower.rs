@@ -84,6 +84,7 @@ pub fn apply_learner_setting(
         settings.explore = draft.explore.unwrap_or(settings.explore);
         settings.backup = draft.backup.unwrap_or(settings.backup);
         settings.table = draft.table.unwrap_or(settings.table);
+        settings.spread = draft.spread.unwrap_or(settings.spread);
     }
     lowerer.diagnostics
 }
@@ -123,9 +124,10 @@ struct LearnerDraft {
     generalize: Option<(Generalize, Span)>,
     backup: Option<u32>,
     table: Option<TableStorage>,
+    spread: Option<Spread>,
 }
 
-const LEARNER_FIELDS: &[&str] = &["method", "beta", "gamma", "explore", "generalize", "backup", "table"];
+const LEARNER_FIELDS: &[&str] = &["method", "beta", "gamma", "explore", "generalize", "backup", "table", "spread"];
 
 impl Lowerer {
     fn error(&mut self, diagnostic: Diagnostic) {
@@ -306,6 +308,7 @@ impl Lowerer {
                 "generalize" => draft.generalize = self.generalize(value).map(|generalize| (generalize, value.span())),
                 "backup" => draft.backup = self.whole(value, "backup", 0, 64),
                 "table" => draft.table = self.table(value),
+                "spread" => draft.spread = self.spread(value),
                 _ => {}
             }
         }
@@ -339,6 +342,7 @@ impl Lowerer {
             generalize: generalize.map_or(fallback.generalize, |(generalize, _)| generalize),
             backup: own.backup.or(defaults.backup).unwrap_or(fallback.backup),
             table: own.table.or(defaults.table).unwrap_or(fallback.table),
+            spread: own.spread.or(defaults.spread).unwrap_or(fallback.spread),
         }
     }
 
@@ -503,6 +507,23 @@ impl Lowerer {
                         .with_label("not a storage")
                         .with_optional_hint(did_you_mean(&text, ["dense", "sparse"]))
                         .with_hint("choices: `dense`, `sparse`"),
+                );
+                None
+            }
+        }
+    }
+
+    fn spread(&mut self, value: &Value) -> Option<Spread> {
+        match value {
+            Value::Word(word) if word.text == "all" => Some(Spread::All),
+            Value::Word(word) if word.text == "existing" => Some(Spread::Existing),
+            other => {
+                let (text, span) = value_head(other);
+                self.error(
+                    Diagnostic::new(Code::BadSettingValue, span, format!("unknown spread `{text}`"))
+                        .with_label("not a spread")
+                        .with_optional_hint(did_you_mean(&text, ["all", "existing"]))
+                        .with_hint("choices: `all` (every similar state), `existing` (only states already updated)"),
                 );
                 None
             }

@@ -69,6 +69,8 @@ pub struct LearnerSettings {
     pub generalize: Generalize,
     pub backup: u32,
     pub table: TableStorage,
+    /// Which similar states an update spreads to.
+    pub spread: Spread,
 }
 
 impl Default for LearnerSettings {
@@ -82,6 +84,7 @@ impl Default for LearnerSettings {
             generalize: Generalize::None,
             backup: 0,
             table: TableStorage::Dense,
+            spread: Spread::All,
         }
     }
 }
@@ -97,6 +100,16 @@ pub enum Generalize {
     None,
     Hamming { radius: u32 },
     WeightedHamming { radius: u32, bump: u32, stuck: u32, near: u32, other: u32 },
+}
+
+/// Where structural generalisation sends an update. [M97] keeps tables as B+ trees that grow a
+/// leaf when a state is first updated; whether spreading creates leaves is not said, so both
+/// readings are offered: `All` neighbours (the literal one), or only `Existing` states, those
+/// already updated in their own right.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Spread {
+    All,
+    Existing,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -4,7 +4,7 @@
 
 use crate::codec::StateCodec;
 use crate::table::{QTable, Row, MAX_ACTIONS};
-use subsume_dsl::plan::{Generalize, LearnerSettings, Method, TableStorage};
+use subsume_dsl::plan::{Generalize, LearnerSettings, Method, Spread, TableStorage};
 
 /// One move of a behavior: state, action, reward, next state (raw percept bits).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -22,6 +22,8 @@ pub struct Learner {
     pub model: Model,
     /// The behavior's latest moves, newest last, for percolation (`backup`).
     recent: RecentMoves,
+    /// Keys updated in their own right, as a bitset: where `spread = existing` may spread to.
+    updated: Vec<u64>,
 }
 
 #[derive(Debug, Clone)]
@@ -67,7 +69,12 @@ impl Learner {
                 Model::Table { table, keying }
             }
         };
-        Learner { settings: settings.clone(), actions, model, recent: RecentMoves::default() }
+        let keys = match &model {
+            Model::Table { keying: Keying::Reduced { neighbours }, .. } => neighbours.len(),
+            _ => codec.dense_states,
+        };
+        let updated = if settings.spread == Spread::Existing { vec![0; keys.div_ceil(64)] } else { Vec::new() };
+        Learner { settings: settings.clone(), actions, model, recent: RecentMoves::default(), updated }
     }
 
     /// Q(state, a) for every action.
@@ -113,6 +120,14 @@ impl Learner {
         }
     }
 
+    /// Marks a key as updated in its own right (for tables loaded from a file: their rows
+    /// exist, so `spread = existing` may reach them).
+    pub fn mark_updated(&mut self, key: u32) {
+        if let Some(word) = self.updated.get_mut(key as usize / 64) {
+            *word |= 1 << (key % 64);
+        }
+    }
+
     /// Forgets the recent moves, so that percolation never crosses a trial boundary.
     pub fn end_trial(&mut self) {
         self.recent.len = 0;
@@ -130,18 +145,31 @@ impl Learner {
             Model::Table { table, keying } => {
                 let Some(key) = key_of(codec, keying, transition.state) else { return };
                 table.nudge(key, transition.action, target, beta);
+                if let Some(word) = self.updated.get_mut(key as usize / 64) {
+                    *word |= 1 << (key % 64);
+                }
                 if !spread {
                     return;
                 }
+                let updated = &self.updated;
+                // With `spread = existing` the bitset is allocated, and only marked keys take the spread.
+                let admits = |neighbour: u32| {
+                    updated.is_empty()
+                        || updated.get(neighbour as usize / 64).is_some_and(|word| word & (1 << (neighbour % 64)) != 0)
+                };
                 match keying {
                     Keying::Dense { radius } => {
                         codec.for_each_hamming_neighbour(transition.state, *radius, &mut |_, neighbour| {
-                            table.nudge(neighbour, transition.action, target, beta);
+                            if admits(neighbour) {
+                                table.nudge(neighbour, transition.action, target, beta);
+                            }
                         });
                     }
                     Keying::Reduced { neighbours } => {
                         for neighbour in &neighbours[key as usize] {
-                            table.nudge(*neighbour, transition.action, target, beta);
+                            if admits(*neighbour) {
+                                table.nudge(*neighbour, transition.action, target, beta);
+                            }
                         }
                     }
                 }
@@ -377,6 +405,22 @@ mod tests {
         assert_eq!(learner.values(&codec, s | (1 << 17))[2], 0.5);
         assert_eq!(learner.values(&codec, 1 << 6)[2], 0.5, "BUMP off is one bit away");
         assert_eq!(learner.values(&codec, 0)[2], 0.0, "two bits away");
+    }
+
+    #[test]
+    fn spread_existing_reaches_only_states_updated_in_their_own_right() {
+        let codec = codec();
+        let mut existing = settings(Generalize::Hamming { radius: 1 }, 0);
+        existing.spread = Spread::Existing;
+        let mut learner = Learner::new(&existing, &codec, 5);
+        let (s, neighbour) = (1 << 6, 0);
+        learner.learn(&codec, Transition { state: s, action: 0, reward: 2.0, next: 1 << 2 });
+        assert_eq!(learner.entries_changed(), 1, "no neighbour exists yet");
+        learner.learn(&codec, Transition { state: neighbour, action: 1, reward: 2.0, next: neighbour });
+        learner.learn(&codec, Transition { state: s, action: 0, reward: 2.0, next: neighbour });
+        // Now the neighbour exists (updated for action 1), so the spread reaches its action 0.
+        assert!(learner.values(&codec, neighbour)[0] > 0.0);
+        assert!(learner.values(&codec, 1 << 4)[0] == 0.0, "a neighbour never updated stays untouched");
     }
 
     #[test]

@@ -188,7 +188,12 @@ impl TablesFile {
             let Controller::Learned(learner) = &mut behavior.controller else { continue };
             let Some(tables) = stored.next() else { return };
             match &mut learner.model {
-                Model::Table { table, .. } => load_table(table, tables),
+                Model::Table { table, .. } => {
+                    load_table(table, tables);
+                    for (key, _) in &tables.rows {
+                        learner.mark_updated(*key);
+                    }
+                }
                 Model::Clusters(clustering) => {
                     for (action, records) in tables.clusters.iter().enumerate().take(clustering.clusters.len()) {
                         clustering.clusters[action] = records
