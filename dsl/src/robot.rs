@@ -147,6 +147,9 @@ impl RobotProfile {
         if self.sonar.bins.is_empty() || self.sonar.units.is_empty() {
             return Err("fields `sonar.bins` and `sonar.units` must not be empty".into());
         }
+        if self.sonar.bins.len() > 8 {
+            return Err("field `sonar.bins` may list at most 8 bins".into());
+        }
         let mut previous_max = 0.0;
         for (index, bin) in self.sonar.bins.iter().enumerate() {
             if !(bin.min_in >= previous_max && bin.max_in > bin.min_in && bin.max_in.is_finite()) {

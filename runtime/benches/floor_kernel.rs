@@ -20,16 +20,34 @@ struct Aabb {
     max_y: f32,
 }
 
+// The kernel's own comparisons (not `f32::min`/`max`, whose NaN handling costs more), so that
+// the baseline is exactly as fast as the shared kernel.
+fn lo(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+fn hi(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 fn ray(boxes: &[Aabb], ox: f32, oy: f32, dx: f32, dy: f32) -> f32 {
     let (ix, iy) = (1.0 / dx, 1.0 / dy);
     let mut best = FAR;
     for b in boxes {
         let (tx1, tx2) = ((b.min_x - ox) * ix, (b.max_x - ox) * ix);
         let (ty1, ty2) = ((b.min_y - oy) * iy, (b.max_y - oy) * iy);
-        let t_in = tx1.min(tx2).max(ty1.min(ty2)).max(0.0);
-        let t_out = tx1.max(tx2).min(ty1.max(ty2));
+        let t_in = hi(hi(lo(tx1, tx2), lo(ty1, ty2)), 0.0);
+        let t_out = lo(hi(tx1, tx2), hi(ty1, ty2));
         let t = if t_in <= t_out { t_in } else { f32::INFINITY };
-        best = best.min(t);
+        best = lo(best, t);
     }
     best
 }

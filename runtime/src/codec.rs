@@ -14,6 +14,9 @@ pub struct StateCodec {
     unit_weight: Vec<u32>,
     flag_shift: usize,
     pub dense_states: usize,
+    /// Each unit's bin bits to its digit (0 none, 1 + bin), `u8::MAX` when more than one bin is
+    /// on: a table lookup instead of counting bits, since this runs many times per step.
+    digit_of_reading: Vec<u8>,
     /// The 9-bit reduction of [MC91]: per reduced bit, the raw mask it ORs and its class.
     reduced: Vec<(u32, BitClass)>,
 }
@@ -29,6 +32,13 @@ impl StateCodec {
             unit_weight: (0..units).map(|unit| radix.pow(unit as u32) * 4).collect(),
             flag_shift: units * bins,
             dense_states: profile.dense_state_count(),
+            digit_of_reading: (0..1u32 << bins)
+                .map(|reading| match reading.count_ones() {
+                    0 => 0,
+                    1 => reading.trailing_zeros() as u8 + 1,
+                    _ => u8::MAX,
+                })
+                .collect(),
             reduced: profile
                 .reduced_bits
                 .iter()
@@ -47,10 +57,9 @@ impl StateCodec {
     /// The digit (0 none, 1 + bin) of a unit, or `None` when more than one bin bit is on.
     fn digit(&self, state: u32, unit: usize) -> Option<u32> {
         let reading = (state >> (unit * self.bins)) & ((1 << self.bins) - 1);
-        match reading.count_ones() {
-            0 => Some(0),
-            1 => Some(reading.trailing_zeros() + 1),
-            _ => None,
+        match self.digit_of_reading[reading as usize] {
+            u8::MAX => None,
+            digit => Some(u32::from(digit)),
         }
     }
 

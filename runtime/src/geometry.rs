@@ -66,6 +66,21 @@ pub fn ray_entry(rectangle: &Aabb, origin: Point, unit: Vector) -> Option<f32> {
 /// nearest point to the apex lies in the cone, that is the answer; otherwise the nearest point
 /// of the intersection lies on one of the cone's two edge rays, where a slab test finds it.
 pub fn cone_distance(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector; 2], cos_half: f32) -> Option<f32> {
+    // A rectangle wholly behind the apex, or wholly outside one edge, is not in the cone: a
+    // separating-line test on its corners, much cheaper than the two ray casts below.
+    let corners = [
+        rectangle.mins - apex,
+        rectangle.maxs - apex,
+        Vector::new(rectangle.mins.x - apex.x, rectangle.maxs.y - apex.y),
+        Vector::new(rectangle.maxs.x - apex.x, rectangle.mins.y - apex.y),
+    ];
+    let cross = |a: &Vector, b: &Vector| a.x * b.y - a.y * b.x;
+    if corners.iter().all(|corner| corner.dot(&axis) < 0.0)
+        || corners.iter().all(|corner| cross(&edges[0], corner) > 1e-6)
+        || corners.iter().all(|corner| cross(&edges[1], corner) < -1e-6)
+    {
+        return None;
+    }
     let nearest = closest_point(rectangle, apex) - apex;
     let distance = nearest.norm();
     if distance <= 1e-6 {

@@ -31,10 +31,6 @@ pub fn sonar_reading(body: &RobotBody, distance: Option<f32>) -> Option<usize> {
     body.bins.iter().position(|(min, max)| distance >= *min && distance < *max)
 }
 
-/// The most shapes kept on the stack for one step's sensing; beyond it, sensing falls back to
-/// reading the shapes in place, which gives the same result more slowly.
-const NEARBY_CAPACITY: usize = 64;
-
 /// The nearest surface inside a cone among `shapes`, if closer than `range`.
 fn nearest_in_cone<'a>(
     shapes: impl Iterator<Item = &'a Aabb>,
@@ -59,38 +55,27 @@ fn nearest_in_cone<'a>(
 }
 
 /// The full percept of a robot at `position` with `heading`, given whether its latest forward
-/// move was blocked.
-pub fn sense(world: &World, body: &RobotBody, position: Point, heading: f32, boxes: &[Point], stuck: bool) -> Percept {
+/// move was blocked. `nearby` is a buffer reused from step to step (its contents do not matter).
+pub fn sense(
+    world: &World,
+    body: &RobotBody,
+    position: Point,
+    heading: f32,
+    boxes: &[Point],
+    stuck: bool,
+    nearby: &mut Vec<Aabb>,
+) -> Percept {
     // Gather once the shapes any sensor can reach from here, so that each of the nine cones
     // looks at a handful of shapes rather than the whole neighbourhood.
     let reach = body.radius + body.sonar_range().max(body.bump_range);
-    let mut nearby = [Aabb::new_invalid(); NEARBY_CAPACITY];
-    let mut count = 0usize;
-    let mut overflow = false;
+    nearby.clear();
     let statics = world.index.near(position).iter().map(|index| world.statics[*index as usize]);
-    for shape in statics.chain(boxes.iter().map(|center| world.box_shape(*center))) {
-        if point_distance(&shape, position) < reach {
-            if count == NEARBY_CAPACITY {
-                overflow = true;
-                break;
-            }
-            nearby[count] = shape;
-            count += 1;
-        }
-    }
-    let all_shapes: Vec<Aabb>;
-    let shapes: &[Aabb] = if overflow {
-        all_shapes = world
-            .index
-            .near(position)
-            .iter()
-            .map(|index| world.statics[*index as usize])
+    nearby.extend(
+        statics
             .chain(boxes.iter().map(|center| world.box_shape(*center)))
-            .collect();
-        &all_shapes
-    } else {
-        &nearby[..count]
-    };
+            .filter(|shape| point_distance(shape, position) < reach),
+    );
+    let shapes: &[Aabb] = nearby;
     let bins = body.bins.len() as u32;
     let range = body.sonar_range();
     let mut bits = 0u32;

@@ -12,7 +12,7 @@ use rand::Rng;
 use std::f32::consts::TAU;
 
 /// What changes during a trial.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct SimState {
     pub position: Point,
     /// Radians, counter-clockwise from +x, kept in `[0, 2 pi)`.
@@ -24,6 +24,8 @@ pub struct SimState {
     /// The box of the latest forward contact, so that resting against a box is one touch.
     last_contact: Option<usize>,
     pub percept: Percept,
+    /// Scratch space for sensing, kept so that a step allocates nothing; not part of the state.
+    nearby: Vec<parry2d::bounding_volume::Aabb>,
 }
 
 /// What one step did.
@@ -68,6 +70,7 @@ pub fn reset<R: Rng>(world: &World, body: &RobotBody, rng: &mut R, reuse: Option
             coverage: CoverageGrid::new(world.width, world.height, world.coverage_cell),
             last_contact: None,
             percept: Percept::default(),
+            nearby: Vec::new(),
         },
     };
     state.position = world.start_position;
@@ -75,7 +78,7 @@ pub fn reset<R: Rng>(world: &World, body: &RobotBody, rng: &mut R, reuse: Option
     state.stuck = false;
     state.last_contact = None;
     state.coverage.sweep(state.position, state.position, body.radius);
-    state.percept = sense(world, body, state.position, state.heading, &state.boxes, false);
+    state.percept = sense(world, body, state.position, state.heading, &state.boxes, false, &mut state.nearby);
     state
 }
 
@@ -108,7 +111,7 @@ pub fn step(world: &World, body: &RobotBody, state: &mut SimState, action: usize
         }
     }
     outcome.stuck = state.stuck;
-    state.percept = sense(world, body, state.position, state.heading, &state.boxes, state.stuck);
+    state.percept = sense(world, body, state.position, state.heading, &state.boxes, state.stuck, &mut state.nearby);
     outcome.percept = state.percept;
     outcome
 }
