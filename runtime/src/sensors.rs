@@ -18,6 +18,20 @@ impl Percept {
     pub fn is_on(self, bit: u32) -> bool {
         self.0 & (1 << bit) != 0
     }
+
+    /// One bin over a named sonar group, unit by unit (`front`, `near` gives four readings);
+    /// `None` when the profile has no such group or bin.
+    pub fn group(self, profile: &subsume_dsl::robot::RobotProfile, group: &str, bin: &str) -> Option<Vec<bool>> {
+        profile.group_bits(group, bin).map(|bits| bits.iter().map(|bit| self.is_on(*bit as u32)).collect())
+    }
+
+    pub fn bump(self, profile: &subsume_dsl::robot::RobotProfile) -> bool {
+        self.is_on(profile.bump_bit() as u32)
+    }
+
+    pub fn stuck(self, profile: &subsume_dsl::robot::RobotProfile) -> bool {
+        self.is_on(profile.stuck_bit() as u32)
+    }
 }
 
 /// What one sonar unit reads: the index of its range bin, or `None` when nothing is in range.

@@ -55,6 +55,18 @@ fn each_bin_boundary_reads_as_documented() {
 }
 
 #[test]
+fn the_percept_reads_by_named_group() {
+    let profile = ProfileLibrary::default().find("obelix").unwrap().unwrap();
+    let body = body();
+    let (world, body) = scene(&obstacle_ahead_of_unit(&body, 3, 12.0));
+    let state = start(&world, &body);
+    assert_eq!(state.percept.group(&profile, "front_center", "near"), Some(vec![true, false]));
+    assert_eq!(state.percept.group(&profile, "left", "far"), Some(vec![false, false]));
+    assert_eq!(state.percept.group(&profile, "behind", "near"), None);
+    assert!(!state.percept.bump(&profile) && !state.percept.stuck(&profile));
+}
+
+#[test]
 fn every_sonar_sees_what_is_in_front_of_it_only() {
     let body = body();
     // A small post straight along each unit's facing, 12 in from its mount.
