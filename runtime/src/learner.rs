@@ -109,14 +109,23 @@ impl Learner {
     /// one-step update, newest first, so a reward reaches `backup` moves into the past).
     pub fn learn(&mut self, codec: &StateCodec, transition: Transition) {
         let (beta, gamma) = (self.settings.beta as f32, self.settings.gamma as f32);
-        self.update(codec, transition, beta, gamma, true);
+        // Table keys are computed once per move and kept with it for the percolation replays.
+        let keyed = match &self.model {
+            Model::Table { keying, .. } => Keyed {
+                transition,
+                state_key: key_of(codec, keying, transition.state),
+                next_key: key_of(codec, keying, transition.next),
+            },
+            Model::Clusters(_) => Keyed { transition, state_key: None, next_key: None },
+        };
+        self.update(codec, keyed, beta, gamma, true);
         let depth = self.settings.backup as usize;
         if depth > 0 {
             for index in (0..self.recent.len).rev() {
                 let earlier = self.recent.moves[index];
                 self.update(codec, earlier, beta, gamma, false);
             }
-            self.recent.push(transition, depth);
+            self.recent.push(keyed, depth);
         }
     }
 
@@ -133,17 +142,21 @@ impl Learner {
         self.recent.len = 0;
     }
 
-    fn target(&self, codec: &StateCodec, transition: &Transition, gamma: f32) -> f32 {
-        let next = self.values(codec, transition.next);
+    fn target(&self, keyed: &Keyed, gamma: f32) -> f32 {
+        let next = match &self.model {
+            Model::Table { table, .. } => keyed.next_key.map_or([0.0; MAX_ACTIONS], |key| table.row(key)),
+            Model::Clusters(clusters) => clusters.values(keyed.transition.next),
+        };
         let best = next[..self.actions].iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        transition.reward + gamma * best
+        keyed.transition.reward + gamma * best
     }
 
-    fn update(&mut self, codec: &StateCodec, transition: Transition, beta: f32, gamma: f32, spread: bool) {
-        let target = self.target(codec, &transition, gamma);
+    fn update(&mut self, codec: &StateCodec, keyed: Keyed, beta: f32, gamma: f32, spread: bool) {
+        let target = self.target(&keyed, gamma);
+        let transition = keyed.transition;
         match &mut self.model {
             Model::Table { table, keying } => {
-                let Some(key) = key_of(codec, keying, transition.state) else { return };
+                let Some(key) = keyed.state_key else { return };
                 table.nudge(key, transition.action, target, beta);
                 if let Some(word) = self.updated.get_mut(key as usize / 64) {
                     *word |= 1 << (key % 64);
@@ -194,21 +207,29 @@ fn key_of(codec: &StateCodec, keying: &Keying, state: u32) -> Option<u32> {
     }
 }
 
+/// A move with its table keys (`None` for an unreachable state, or under clustering).
+#[derive(Debug, Clone, Copy, Default)]
+struct Keyed {
+    transition: Transition,
+    state_key: Option<u32>,
+    next_key: Option<u32>,
+}
+
 /// The last few moves of one behavior, in a fixed array (no allocation per move).
 #[derive(Debug, Clone)]
 struct RecentMoves {
-    moves: [Transition; 64],
+    moves: [Keyed; 64],
     len: usize,
 }
 
 impl Default for RecentMoves {
     fn default() -> RecentMoves {
-        RecentMoves { moves: [Transition::default(); 64], len: 0 }
+        RecentMoves { moves: [Keyed::default(); 64], len: 0 }
     }
 }
 
 impl RecentMoves {
-    fn push(&mut self, transition: Transition, depth: usize) {
+    fn push(&mut self, transition: Keyed, depth: usize) {
         let depth = depth.min(self.moves.len());
         if self.len == depth {
             self.moves.copy_within(1..depth, 0);
