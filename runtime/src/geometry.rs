@@ -66,6 +66,28 @@ pub fn ray_entry(rectangle: &Aabb, origin: Point, unit: Vector) -> Option<f32> {
 /// nearest point to the apex lies in the cone, that is the answer; otherwise the nearest point
 /// of the intersection lies on one of the cone's two edge rays, where a slab test finds it.
 pub fn cone_distance(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector; 2], cos_half: f32) -> Option<f32> {
+    let nearest = closest_point(rectangle, apex) - apex;
+    cone_distance_given_nearest(rectangle, apex, nearest, axis, edges, cos_half)
+}
+
+/// `cone_distance` when the caller already has `nearest`, the offset from the apex to the
+/// rectangle's closest point (the sensing loop computes it to cull by range first).
+pub fn cone_distance_given_nearest(
+    rectangle: &Aabb,
+    apex: Point,
+    nearest: Vector,
+    axis: Vector,
+    edges: [Vector; 2],
+    cos_half: f32,
+) -> Option<f32> {
+    let distance = nearest.norm();
+    if distance <= 1e-6 {
+        return Some(0.0);
+    }
+    // A small tolerance keeps an object exactly on the cone's edge inside it.
+    if nearest.dot(&axis) >= (cos_half - 1e-6) * distance {
+        return Some(distance);
+    }
     // A rectangle wholly behind the apex, or wholly outside one edge, is not in the cone: a
     // separating-line test on its corners, much cheaper than the two ray casts below.
     let corners = [
@@ -80,15 +102,6 @@ pub fn cone_distance(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector
         || corners.iter().all(|corner| cross(&edges[1], corner) < -1e-6)
     {
         return None;
-    }
-    let nearest = closest_point(rectangle, apex) - apex;
-    let distance = nearest.norm();
-    if distance <= 1e-6 {
-        return Some(0.0);
-    }
-    // A small tolerance keeps an object exactly on the cone's edge inside it.
-    if nearest.dot(&axis) >= (cos_half - 1e-6) * distance {
-        return Some(distance);
     }
     let left = ray_entry(rectangle, apex, edges[0]);
     let right = ray_entry(rectangle, apex, edges[1]);

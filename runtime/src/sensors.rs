@@ -1,7 +1,7 @@
 //! Sensing: the eight sonar cones, the BUMP detector, and the percept they make.
 
 use crate::body::RobotBody;
-use crate::geometry::{cone_distance, direction, point_distance, rotate, Point, Vector};
+use crate::geometry::{closest_point, cone_distance_given_nearest, direction, point_distance, rotate, Point, Vector};
 use crate::world::World;
 use parry2d::bounding_volume::Aabb;
 
@@ -56,10 +56,11 @@ fn nearest_in_cone<'a>(
     let mut best: Option<f32> = None;
     for shape in shapes {
         let limit = best.unwrap_or(range);
-        if point_distance(shape, apex) >= limit {
+        let nearest = closest_point(shape, apex) - apex;
+        if nearest.norm_squared() >= limit * limit {
             continue;
         }
-        if let Some(distance) = cone_distance(shape, apex, cone.0, cone.1, cos_half) {
+        if let Some(distance) = cone_distance_given_nearest(shape, apex, nearest, cone.0, cone.1, cos_half) {
             if distance < limit {
                 best = Some(distance);
             }
