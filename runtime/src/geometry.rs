@@ -80,13 +80,16 @@ pub fn cone_distance_given_nearest(
     edges: [Vector; 2],
     cos_half: f32,
 ) -> Option<f32> {
-    let distance = nearest.norm();
-    if distance <= 1e-6 {
+    let squared = nearest.norm_squared();
+    if squared <= 1e-12 {
         return Some(0.0);
     }
-    // A small tolerance keeps an object exactly on the cone's edge inside it.
-    if nearest.dot(&axis) >= (cos_half - 1e-6) * distance {
-        return Some(distance);
+    // A small tolerance keeps an object exactly on the cone's edge inside it. Compared squared,
+    // so that the square root is taken only for a point that is in the cone.
+    let along = nearest.dot(&axis);
+    let cos = cos_half - 1e-6;
+    if along >= 0.0 && along * along >= cos * cos * squared {
+        return Some(squared.sqrt());
     }
     // A rectangle wholly behind the apex, or wholly outside one edge, is not in the cone: a
     // separating-line test on its corners, much cheaper than the two ray casts below.

@@ -37,8 +37,22 @@ pub fn forward(
     let unit = direction(heading);
     let start = *position;
     let mut free = length;
+    // Only statics that meet the box around the swept disk can stop it.
+    let end = start + unit * length;
+    let swept = parry2d::bounding_volume::Aabb::new(
+        Point::new(start.x.min(end.x) - radius, start.y.min(end.y) - radius),
+        Point::new(start.x.max(end.x) + radius, start.y.max(end.y) + radius),
+    );
     for index in world.index.near(start) {
-        if let Some(t) = disk_sweep(&world.statics[*index as usize], start, unit, radius, length) {
+        let shape = &world.statics[*index as usize];
+        if shape.mins.x > swept.maxs.x
+            || shape.maxs.x < swept.mins.x
+            || shape.mins.y > swept.maxs.y
+            || shape.maxs.y < swept.mins.y
+        {
+            continue;
+        }
+        if let Some(t) = disk_sweep(shape, start, unit, radius, length) {
             free = free.min((t - SKIN).max(0.0));
         }
     }
