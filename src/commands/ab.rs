@@ -147,14 +147,19 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
         }
         println!(
             "{:<38} {:>26} {:>26} {:>26} {:>8.2}  {}",
-            comparison.measure,
+            comparison.comparison.measure,
             format_estimate(&comparison.a_estimate),
             format_estimate(&comparison.b_estimate),
             format_estimate(&comparison.diff),
             comparison.p_a_beats_b,
             comparison.verdict.describe()
         );
-        let key = comparison.measure.strip_prefix("measures.").unwrap_or(&comparison.measure).to_string();
+        let key = comparison
+            .comparison
+            .measure
+            .strip_prefix("measures.")
+            .unwrap_or(&comparison.comparison.measure)
+            .to_string();
         measures.insert(
             key,
             MeasureComparison {

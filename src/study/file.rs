@@ -141,7 +141,7 @@ impl Experiment {
     }
 }
 
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Figure {
     pub table: String,
     pub row: String,
@@ -151,7 +151,7 @@ pub struct Figure {
     pub source: String,
 }
 
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Comparison {
     pub claim: String,
     pub source: String,

@@ -2,7 +2,7 @@
 //! published figure beside ours; each published comparison with its paired verdict.
 
 use crate::study::execute::SeedRuns;
-use crate::study::file::{Expectation, Study};
+use crate::study::file::{Comparison, Expectation, Figure, Study};
 use crate::study::stats::{estimate, paired_difference, probability_a_beats_b, Estimate, Verdict};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -35,12 +35,9 @@ pub struct ExperimentSummary {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FigureResult {
-    pub table: String,
-    pub row: String,
-    pub source: String,
-    pub experiment: String,
-    pub measure: String,
-    pub published: f64,
+    /// The published figure, as the study file gives it.
+    #[serde(flatten)]
+    pub figure: Figure,
     pub ours: Option<Estimate>,
     /// Whether the published figure lies inside our interval.
     pub published_within_ci: Option<bool>,
@@ -48,12 +45,9 @@ pub struct FigureResult {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ComparisonResult {
-    pub claim: String,
-    pub source: String,
-    pub measure: String,
-    pub a: String,
-    pub b: String,
-    pub expect: Expectation,
+    /// The published comparison, as the study file gives it.
+    #[serde(flatten)]
+    pub comparison: Comparison,
     pub a_estimate: Estimate,
     pub b_estimate: Estimate,
     pub diff: Estimate,
@@ -150,12 +144,7 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns]) -> Result<S
                 .and_then(|summary: &ExperimentSummary| summary.measures.get(&figure.measure))
                 .copied();
             FigureResult {
-                table: figure.table.clone(),
-                row: figure.row.clone(),
-                source: figure.source.clone(),
-                experiment: figure.experiment.clone(),
-                measure: figure.measure.clone(),
-                published: figure.published,
+                figure: figure.clone(),
                 published_within_ci: ours
                     .map(|ours| ours.ci95[0] <= figure.published && figure.published <= ours.ci95[1]),
                 ours,
@@ -179,12 +168,7 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns]) -> Result<S
                 Expectation::ANotAhead => verdict != Verdict::AAhead,
             };
             ComparisonResult {
-                claim: comparison.claim.clone(),
-                source: comparison.source.clone(),
-                measure: comparison.measure.clone(),
-                a: comparison.a.clone(),
-                b: comparison.b.clone(),
-                expect: comparison.expect,
+                comparison: comparison.clone(),
                 a_estimate: estimate(&a.values().copied().collect::<Vec<_>>()),
                 b_estimate: estimate(&b.values().copied().collect::<Vec<_>>()),
                 p_a_beats_b: probability_a_beats_b(&xs, &ys),

@@ -61,8 +61,8 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
         }
         let mut table = "";
         for figure in &summary.figures {
-            if figure.table != table {
-                table = &figure.table;
+            if figure.figure.table != table {
+                table = &figure.figure.table;
                 let _ = writeln!(
                     out,
                     "\n### {table}\n\n| figure | published | ours (95% CI) | published inside CI |\n|---|---|---|---|"
@@ -74,9 +74,14 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
                 Some(false) => "no",
                 None => "-",
             };
-            let source = if figure.source.is_empty() { String::new() } else { format!(" ({})", figure.source) };
-            let _ =
-                writeln!(out, "| {}{source} | {} | {ours} | {inside} |", figure.row, format_number(figure.published));
+            let source =
+                if figure.figure.source.is_empty() { String::new() } else { format!(" ({})", figure.figure.source) };
+            let _ = writeln!(
+                out,
+                "| {}{source} | {} | {ours} | {inside} |",
+                figure.figure.row,
+                format_number(figure.figure.published)
+            );
         }
         if !summary.comparisons.is_empty() {
             let _ = writeln!(
@@ -87,12 +92,12 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
                 let _ = writeln!(
                     out,
                     "| {} ({}) | `{}` | `{}`: {} | `{}`: {} | {} | {:.2} | {} | {} |",
-                    comparison.claim,
-                    comparison.source,
-                    comparison.measure,
-                    comparison.a,
+                    comparison.comparison.claim,
+                    comparison.comparison.source,
+                    comparison.comparison.measure,
+                    comparison.comparison.a,
                     format_estimate(&comparison.a_estimate),
-                    comparison.b,
+                    comparison.comparison.b,
                     format_estimate(&comparison.b_estimate),
                     format_estimate(&comparison.diff),
                     comparison.p_a_beats_b,
