@@ -497,37 +497,33 @@ impl Lowerer {
     }
 
     fn table(&mut self, value: &Value) -> Option<TableStorage> {
-        match value {
-            Value::Word(word) if word.text == "dense" => Some(TableStorage::Dense),
-            Value::Word(word) if word.text == "sparse" => Some(TableStorage::Sparse),
-            other => {
-                let (text, span) = value_head(other);
-                self.error(
-                    Diagnostic::new(Code::BadSettingValue, span, format!("unknown table storage `{text}`"))
-                        .with_label("not a storage")
-                        .with_optional_hint(did_you_mean(&text, ["dense", "sparse"]))
-                        .with_hint("choices: `dense`, `sparse`"),
-                );
-                None
-            }
-        }
+        let choices = [("dense", TableStorage::Dense), ("sparse", TableStorage::Sparse)];
+        self.word_choice(value, &choices, "table storage", "choices: `dense`, `sparse`")
     }
 
     fn spread(&mut self, value: &Value) -> Option<Spread> {
-        match value {
-            Value::Word(word) if word.text == "all" => Some(Spread::All),
-            Value::Word(word) if word.text == "existing" => Some(Spread::Existing),
-            other => {
-                let (text, span) = value_head(other);
-                self.error(
-                    Diagnostic::new(Code::BadSettingValue, span, format!("unknown spread `{text}`"))
-                        .with_label("not a spread")
-                        .with_optional_hint(did_you_mean(&text, ["all", "existing"]))
-                        .with_hint("choices: `all` (every similar state), `existing` (only states already updated)"),
-                );
-                None
+        let choices = [("all", Spread::All), ("existing", Spread::Existing)];
+        let hint = "choices: `all` (every similar state), `existing` (only states already updated)";
+        self.word_choice(value, &choices, "spread", hint)
+    }
+
+    /// A setting whose value is one word out of a few; anything else is reported with the
+    /// closest choice.
+    fn word_choice<T: Copy>(&mut self, value: &Value, choices: &[(&str, T)], what: &str, hint: &str) -> Option<T> {
+        if let Value::Word(word) = value {
+            if let Some((_, choice)) = choices.iter().find(|(name, _)| *name == word.text) {
+                return Some(*choice);
             }
         }
+        let (text, span) = value_head(value);
+        let last_word = what.rsplit(' ').next().unwrap_or(what);
+        self.error(
+            Diagnostic::new(Code::BadSettingValue, span, format!("unknown {what} `{text}`"))
+                .with_label(format!("not a {last_word}"))
+                .with_optional_hint(did_you_mean(&text, choices.iter().map(|(name, _)| *name)))
+                .with_hint(hint),
+        );
+        None
     }
 
     /// Reads a call's arguments by name (or by position), each a number; `None` after an error.
