@@ -5,9 +5,10 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use subsume_dsl::diagnostic::{render, Colour};
 use subsume_dsl::plan::Plan;
-use subsume_dsl::robot::ProfileLibrary;
+use subsume_dsl::robot::{ProfileLibrary, RobotProfile};
 use subsume_dsl::source::SourceFile;
 use subsume_dsl::Compiled;
+use subsume_runtime::run::experiment::SetupProblem;
 
 /// Robot profiles are looked up in `robots/` beside the architecture, one level up from it
 /// (the shipped layout: `architectures/` and `robots/` side by side), and in the working
@@ -46,36 +47,53 @@ pub fn print_diagnostics_of(source: &SourceFile, diagnostics: &[subsume_dsl::dia
     }
 }
 
-/// Compiles a file and returns its plan, or prints its diagnostics and returns an error.
-pub fn plan_of_file(path: &Path) -> Result<Plan, String> {
+/// Compiles a file and returns its plan with the robot profile it was resolved against, or
+/// prints its diagnostics and returns an error.
+pub fn architecture_of_file(path: &Path) -> Result<(Plan, RobotProfile), String> {
     let (source, compiled) = compile_file(path)?;
     print_diagnostics(&source, &compiled);
-    compiled.plan.ok_or_else(|| format!("{} has errors; nothing was run", path.display()))
+    match (compiled.plan, compiled.profile) {
+        (Some(plan), Some(profile)) => Ok((plan, profile)),
+        _ => Err(format!("{} has errors; nothing was run", path.display())),
+    }
+}
+
+/// Prints the problems of an experiment's setup (override diagnostics rendered like the
+/// language's) and returns one error that says nothing was run.
+pub fn setup_error(problems: &[SetupProblem]) -> String {
+    let mut messages = Vec::new();
+    for problem in problems {
+        match problem {
+            SetupProblem::Override { source, diagnostics, .. } => {
+                print_diagnostics_of(source, diagnostics);
+                messages.push(format!("--set {} is not valid", source.text));
+            }
+            other => messages.push(other.to_string()),
+        }
+    }
+    format!("{}; nothing was run", messages.join("\nerror: "))
+}
+
+/// Reads a file the user named, as text.
+pub fn read_text(path: &Path) -> Result<String, String> {
+    std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))
 }
 
 /// The body of a robot profile, found as architectures find theirs (beside `near`, then built in).
-pub fn load_body(robot: &str, near: &Path) -> Result<subsume_runtime::body::RobotBody, String> {
+pub fn load_body(robot: &str, near: &Path) -> Result<subsume_runtime::sim::body::RobotBody, String> {
     let profile = profile_library_for(near)
         .find(robot)
         .map_err(|error| error.to_string())?
         .ok_or_else(|| format!("unknown robot `{robot}`"))?;
-    Ok(subsume_runtime::body::RobotBody::from_profile(&profile))
+    Ok(subsume_runtime::sim::body::RobotBody::from_profile(&profile))
 }
 
 /// Loads and checks a world file for a robot body.
 pub fn load_world(
     path: &Path,
-    body: &subsume_runtime::body::RobotBody,
-) -> Result<subsume_runtime::world::World, String> {
-    let text = std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
-    world_from_text(&path.display().to_string(), &text, body)
-}
-
-/// Checks a world given as text; `origin` names it in errors.
-pub fn world_from_text(
-    origin: &str,
-    text: &str,
-    body: &subsume_runtime::body::RobotBody,
-) -> Result<subsume_runtime::world::World, String> {
-    subsume_runtime::world::World::from_toml(origin, text, body).map_err(|error| error.to_string())
+    body: &subsume_runtime::sim::body::RobotBody,
+) -> Result<subsume_runtime::sim::world::World, String> {
+    let text = read_text(path)?;
+    subsume_runtime::sim::world::World::from_toml(&path.display().to_string(), &text, body)
+        .map_err(|error| error.to_string())
 }

@@ -1,7 +1,7 @@
 //! Text tables of a run's measures, laid out like [M97] Tables 3 to 5.
 
 use std::fmt::Write;
-use subsume_runtime::protocol::RunReport;
+use subsume_runtime::run::report::RunReport;
 
 fn number(value: Option<f64>, decimals: usize) -> String {
     value.map_or("-".to_string(), |value| format!("{value:.decimals$}"))
@@ -28,7 +28,7 @@ pub fn run_tables(report: &RunReport) -> String {
         let _ = write!(out, " {:>width$}", name.to_uppercase());
     }
     let _ = writeln!(out);
-    type Getter = fn(&subsume_runtime::measures::BehaviorMeasures) -> String;
+    type Getter = fn(&subsume_runtime::run::measures::BehaviorMeasures) -> String;
     let rows: [(&str, Getter); 8] = [
         ("average reward", |m| number(m.average_reward, 3)),
         ("performance rating %", |m| number(m.performance_rating.map(|rating| rating * 100.0), 0)),
@@ -67,40 +67,14 @@ pub fn run_tables(report: &RunReport) -> String {
     out
 }
 
-/// The run's measures in long CSV form: `scope,name,measure,value`.
+/// The run's measures in long CSV form: `scope,name,measure,value`; an undefined measure (a
+/// behavior that never had control has no average reward) is an empty cell.
 pub fn run_csv(report: &RunReport) -> String {
     let mut out = String::from("scope,name,measure,value\n");
-    let m = &report.measures;
-    for (measure, value) in [
-        ("moves", Some(m.moves as f64)),
-        ("distance_ft", Some(m.distance_ft)),
-        ("average_move_in", Some(m.average_move_in)),
-        ("area_sqft", Some(m.area_sqft)),
-        ("entries_per_move", Some(m.entries_per_move)),
-        ("box_touches", Some(m.box_touches as f64)),
-        ("box_distance_ft", Some(m.box_distance_ft)),
-        ("box_pushing_steps", Some(m.box_pushing_steps as f64)),
-        ("zero_reward_pct", m.zero_reward_pct),
-        ("stall_moves", Some(m.stall_moves as f64)),
-        ("idle_steps", Some(m.idle_steps as f64)),
-    ] {
-        let _ = writeln!(out, "robot,,{measure},{}", value.map_or(String::new(), |value| value.to_string()));
-    }
-    for name in &report.behavior_order {
-        let Some(b) = report.behaviors.get(name) else { continue };
-        for (measure, value) in [
-            ("steps", Some(b.steps as f64)),
-            ("average_reward", b.average_reward),
-            ("performance_rating", b.performance_rating),
-            ("active_pct", Some(b.active_pct)),
-            ("zero_reward_pct", b.zero_reward_pct),
-            ("states_reached", Some(b.states_reached as f64)),
-            ("entries_reached", Some(b.entries_reached as f64)),
-            ("entries_per_move", b.entries_per_move),
-        ] {
-            let _ =
-                writeln!(out, "behavior,{name},{measure},{}", value.map_or(String::new(), |value| value.to_string()));
-        }
+    for (behavior, measure, value) in report.every_measure() {
+        let scope = if behavior.is_some() { "behavior" } else { "robot" };
+        let value = value.map_or(String::new(), |value| value.to_string());
+        let _ = writeln!(out, "{scope},{},{measure},{value}", behavior.unwrap_or(""));
     }
     out
 }

@@ -19,13 +19,15 @@ pub mod validate;
 
 use diagnostic::{Code, Diagnostic};
 use plan::Plan;
-use robot::ProfileLibrary;
+use robot::{ProfileLibrary, RobotProfile};
 use source::{SourceFile, Span};
 
-/// What compiling one file produced: the plan when there was no error, and every diagnostic.
+/// What compiling one file produced: the plan and the robot profile it was resolved against
+/// when there was no error, and every diagnostic.
 #[derive(Debug, Clone)]
 pub struct Compiled {
     pub plan: Option<Plan>,
+    pub profile: Option<RobotProfile>,
     pub diagnostics: Vec<Diagnostic>,
 }
 
@@ -39,15 +41,15 @@ impl Compiled {
 pub fn compile(source: &SourceFile, profiles: &ProfileLibrary) -> Compiled {
     let architecture = match parse::parse(&source.text) {
         Ok(architecture) => architecture,
-        Err(diagnostic) => return Compiled { plan: None, diagnostics: vec![diagnostic] },
+        Err(diagnostic) => return Compiled { plan: None, profile: None, diagnostics: vec![diagnostic] },
     };
-    let (plan, provenance, mut diagnostics) = lower::lower(&architecture, profiles);
+    let lower::Lowered { plan, profile, provenance, mut diagnostics } = lower::lower(&architecture, profiles);
     if !diagnostics.iter().any(Diagnostic::is_error) {
         diagnostics.extend(validate::validate(&plan, &provenance));
     }
     diagnostics.sort_by_key(|diagnostic| (diagnostic.span.start, diagnostic.code));
-    let plan = (!diagnostics.iter().any(Diagnostic::is_error)).then_some(plan);
-    Compiled { plan, diagnostics }
+    let ok = !diagnostics.iter().any(Diagnostic::is_error);
+    Compiled { plan: ok.then_some(plan), profile: profile.filter(|_| ok), diagnostics }
 }
 
 /// Compiles raw bytes, as read from a file: text that is not UTF-8 is one diagnostic. Returns
@@ -66,7 +68,7 @@ pub fn compile_bytes(name: &str, bytes: &[u8], profiles: &ProfileLibrary) -> (So
                 Diagnostic::new(Code::NotUtf8, Span::new(offset, offset + 1), "the file is not valid UTF-8")
                     .with_label("this byte starts an invalid sequence")
                     .with_hint("save the file as UTF-8");
-            (source, Compiled { plan: None, diagnostics: vec![diagnostic] })
+            (source, Compiled { plan: None, profile: None, diagnostics: vec![diagnostic] })
         }
     }
 }

@@ -21,13 +21,22 @@ pub struct Provenance {
     pub wiring: Span,
 }
 
+/// What lowering produced: the plan (even when there were errors, so that graph validation can
+/// still run on what was understood), the robot profile it resolved, and every problem.
+pub struct Lowered {
+    pub plan: Plan,
+    pub profile: Option<RobotProfile>,
+    pub provenance: Provenance,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
 /// Built-in names of the language; a `let` may not take one.
 pub const BUILTIN_NAMES: &[&str] =
     &["always", "never", "bump", "stuck", "forward", "expired", "prev", "sonar", "action"];
 
 /// Lowers a parsed architecture. The plan is returned even when errors were found, so that
 /// graph validation can still run on what was understood; callers must not run it then.
-pub fn lower(architecture: &ast::Architecture, profiles: &ProfileLibrary) -> (Plan, Provenance, Vec<Diagnostic>) {
+pub fn lower(architecture: &ast::Architecture, profiles: &ProfileLibrary) -> Lowered {
     let mut lowerer = Lowerer { profile: None, lets: HashMap::new(), diagnostics: Vec::new() };
     lowerer.resolve_robot(architecture, profiles);
     lowerer.lower_lets(&architecture.lets);
@@ -55,7 +64,7 @@ pub fn lower(architecture: &ast::Architecture, profiles: &ProfileLibrary) -> (Pl
         behaviors: behaviors.into_iter().map(|(behavior, _)| behavior).collect(),
         wiring,
     };
-    (plan, provenance, lowerer.diagnostics)
+    Lowered { plan, profile, provenance, diagnostics: lowerer.diagnostics }
 }
 
 /// Applies one learner setting (as `--set` gives it) to resolved settings. `span` positions

@@ -9,12 +9,10 @@ mod floor_kernel;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
-use subsume_dsl::plan::{Control, Plan, TableStorage};
-use subsume_dsl::robot::{ProfileLibrary, RobotProfile};
+use subsume_dsl::robot::ProfileLibrary;
 use subsume_dsl::source::SourceFile;
-use subsume_runtime::body::RobotBody;
-use subsume_runtime::protocol::{run, Protocol, RunSetup};
-use subsume_runtime::world::World;
+use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, RunOptions};
+use subsume_runtime::run::Experiment;
 
 /// Counts allocations, so that the step loop's can be measured.
 struct Counting;
@@ -40,61 +38,59 @@ static GLOBAL: Counting = Counting;
 
 const STEPS: u32 = 1_000_000;
 
-fn plan(name: &str, storage: TableStorage) -> Plan {
-    let path = format!("{}/../architectures/{name}.arch", env!("CARGO_MANIFEST_DIR"));
+/// The experiment of one shipped architecture on one shipped world, one trial of `steps` moves.
+fn experiment(name: &str, world: &str, table: &str, steps: u32) -> Experiment {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let path = format!("{root}/../architectures/{name}.arch");
     let source = SourceFile::new(&path, std::fs::read_to_string(&path).unwrap());
-    let mut plan = subsume_dsl::compile(&source, &ProfileLibrary::default()).plan.unwrap();
-    for behavior in &mut plan.behaviors {
-        if let Control::Learned(settings) = &mut behavior.control {
-            settings.table = storage;
-        }
-    }
-    plan
+    let compiled = subsume_dsl::compile(&source, &ProfileLibrary::default());
+    let world_path = format!("{root}/../worlds/{world}.toml");
+    let world_text = std::fs::read_to_string(&world_path).unwrap();
+    Experiment::new(ExperimentSetup {
+        plan: compiled.plan.unwrap(),
+        profile: compiled.profile.unwrap(),
+        world: NamedText { origin: &world_path, text: &world_text },
+        overrides: &[format!("learner.table={table}")],
+        tables: None,
+        trials: 1,
+        steps,
+    })
+    .unwrap()
 }
 
 /// Agent steps per second and allocations per step beyond a fixed start-up cost: a run of
 /// `steps` against one of `steps / 2`, so that one-off allocations cancel.
-fn agent_rate(plan: &Plan, profile: &RobotProfile, body: &RobotBody, world: &World, steps: u32) -> (f64, f64) {
-    let setup = |steps| RunSetup {
-        profile,
-        body,
-        world,
-        protocol: Protocol { trials: 1, steps, seed: 9 },
-        load_tables: None,
-        record_trace: false,
-    };
+fn agent_rate(half: &Experiment, full: &Experiment) -> (f64, f64) {
     let before = ALLOCATIONS.load(Ordering::Relaxed);
-    std::hint::black_box(run(plan, &setup(steps / 2)));
-    let half = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    std::hint::black_box(half.run(9, RunOptions::default()));
+    let allocations_half = ALLOCATIONS.load(Ordering::Relaxed) - before;
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     let started = Instant::now();
-    std::hint::black_box(run(plan, &setup(steps)));
+    std::hint::black_box(full.run(9, RunOptions::default()));
     let seconds = started.elapsed().as_secs_f64();
-    let full = ALLOCATIONS.load(Ordering::Relaxed) - before;
-    (f64::from(steps) / seconds, (full as f64 - half as f64) / f64::from(steps / 2))
+    let allocations_full = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let steps = full.steps();
+    (f64::from(steps) / seconds, (allocations_full as f64 - allocations_half as f64) / f64::from(half.steps()))
 }
 
 fn main() {
-    let profile = ProfileLibrary::default().find("obelix").unwrap().unwrap();
-    let body = RobotBody::from_profile(&profile);
-    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../worlds/");
     println!(
         "{:<10} {:<10} {:<7} {:>12} {:>12} {:>7} {:>12}",
         "robot", "world", "table", "steps/s", "kernel/s", "ratio", "allocs/step"
     );
     for name in ["obelix3", "obelix6"] {
         for world_name in ["original", "cluttered", "sparse"] {
-            let world = World::load(format!("{root}{world_name}.toml").as_ref(), &body).unwrap();
-            for (storage, label) in [(TableStorage::Dense, "dense"), (TableStorage::Sparse, "sparse")] {
-                if storage == TableStorage::Sparse && world_name != "original" {
+            for label in ["dense", "sparse"] {
+                if label == "sparse" && world_name != "original" {
                     continue;
                 }
-                let plan = plan(name, storage);
+                let (half, full) =
+                    (experiment(name, world_name, label, STEPS / 2), experiment(name, world_name, label, STEPS));
                 let mut best = (0.0f64, 0.0f64);
                 let mut kernel = 0.0f64;
                 for _ in 0..2 {
                     kernel = kernel.max(floor_kernel::floor_kernel_rate(STEPS as usize));
-                    let (rate, allocations) = agent_rate(&plan, &profile, &body, &world, STEPS);
+                    let (rate, allocations) = agent_rate(&half, &full);
                     if rate > best.0 {
                         best = (rate, allocations);
                     }

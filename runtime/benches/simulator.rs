@@ -10,9 +10,9 @@ use rand_pcg::Pcg64Mcg;
 use std::hint::black_box;
 use std::time::Instant;
 use subsume_dsl::robot::ProfileLibrary;
-use subsume_runtime::body::RobotBody;
-use subsume_runtime::simulator::{reset, step};
-use subsume_runtime::world::World;
+use subsume_runtime::sim::body::RobotBody;
+use subsume_runtime::sim::simulator::{reset, step};
+use subsume_runtime::sim::world::World;
 
 const STEPS: usize = 2_000_000;
 const ROUNDS: usize = 3;

@@ -4,9 +4,9 @@
 
 use std::sync::Arc;
 use subsume_dsl::robot::ProfileLibrary;
-use subsume_runtime::body::RobotBody;
-use subsume_runtime::environment::Environment;
-use subsume_runtime::world::World;
+use subsume_runtime::sim::body::RobotBody;
+use subsume_runtime::sim::environment::Environment;
+use subsume_runtime::sim::world::World;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args().nth(1).unwrap_or_else(|| "worlds/original.toml".into());

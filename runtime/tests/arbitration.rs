@@ -6,8 +6,8 @@ use rand_pcg::Pcg64Mcg;
 use subsume_dsl::plan::Plan;
 use subsume_dsl::robot::ProfileLibrary;
 use subsume_dsl::source::SourceFile;
-use subsume_runtime::arbitration::Arbiter;
-use subsume_runtime::predicate::Moment3;
+use subsume_runtime::run::arbitration::Arbiter;
+use subsume_runtime::run::predicate::Moment3;
 
 fn plan(name: &str) -> Plan {
     let path = format!("{}/../architectures/{name}.arch", env!("CARGO_MANIFEST_DIR"));

@@ -5,11 +5,11 @@ use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 use subsume_dsl::robot::ProfileLibrary;
-use subsume_runtime::body::RobotBody;
-use subsume_runtime::geometry::{direction, point_distance, rectangles_overlap, Point};
-use subsume_runtime::motion::SKIN;
-use subsume_runtime::simulator::{reset, step, SimState};
-use subsume_runtime::world::World;
+use subsume_runtime::sim::body::RobotBody;
+use subsume_runtime::sim::geometry::{direction, point_distance, rectangles_overlap, Point};
+use subsume_runtime::sim::motion::SKIN;
+use subsume_runtime::sim::simulator::{reset, step, SimState};
+use subsume_runtime::sim::world::World;
 
 const FORWARD: usize = 0;
 const LEFT45: usize = 3;

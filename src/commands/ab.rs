@@ -1,11 +1,11 @@
 //! `subsume ab A.arch B.arch --world W`: an A/B comparison of two architectures with paired
 //! seeds, intervals, the probability that A beats B, and a verdict per measure.
 
-use crate::embedded::Origin;
+use crate::inputs::{architecture_of_file, read_text, setup_error};
 use crate::output::write_file;
 use crate::pictures::encode_for_path;
 use crate::study::execute::{run_jobs, Execution};
-use crate::study::file::{load_study_text, Comparison, Expectation};
+use crate::study::file::{measure_names, Comparison, Expectation, Experiment, Study};
 use crate::study::plots::learning_curves;
 use crate::study::stats::Estimate;
 use crate::study::summary::summarise;
@@ -14,7 +14,8 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
-use subsume_runtime::protocol::RunReport;
+use subsume_runtime::run::experiment::{ExperimentSetup, NamedText};
+use subsume_runtime::run::report::curve_spacing;
 
 #[derive(clap::Args)]
 pub struct AbArguments {
@@ -84,34 +85,31 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
             return Err(format!("{} already exists; pass --force to overwrite it", path.display()));
         }
     }
-    let absolute = |path: &PathBuf| std::path::absolute(path).map_err(|error| format!("{}: {error}", path.display()));
-    let quote = |text: String| toml::Value::String(text).to_string();
-    let experiment = |id: &str, architecture: &PathBuf, set: &[String]| -> Result<String, String> {
-        let set: Vec<String> = set.iter().map(|text| quote(text.clone())).collect();
-        Ok(format!(
-            "[[experiments]]\nid = \"{id}\"\nlabel = {}\narchitecture = {}\nworld = {}\ntrials = {}\nsteps = {}\nset = [{}]\n\n",
-            quote(format!("{id}: {}", architecture.display())),
-            quote(absolute(architecture)?.display().to_string()),
-            quote(absolute(&arguments.world)?.display().to_string()),
-            arguments.trials,
-            arguments.steps,
-            set.join(", ")
-        ))
+    let world_text = read_text(&arguments.world)?;
+    let world_origin = arguments.world.display().to_string();
+    let arm = |id: &str, architecture: &PathBuf, overrides: &[String]| -> Result<Experiment, String> {
+        let (plan, profile) = architecture_of_file(architecture)?;
+        let setup = subsume_runtime::run::Experiment::new(ExperimentSetup {
+            plan,
+            profile,
+            world: NamedText { origin: &world_origin, text: &world_text },
+            overrides,
+            tables: None,
+            trials: arguments.trials,
+            steps: arguments.steps,
+        })
+        .map_err(|problems| format!("arm {id}: {}", setup_error(&problems)))?;
+        Ok(Experiment {
+            id: id.into(),
+            label: format!("{id}: {}", architecture.display()),
+            setup,
+            load_tables_from: None,
+        })
     };
-    let text = format!(
-        "name = \"ab\"\ntitle = \"A/B comparison\"\n\n{}{}",
-        experiment("A", &arguments.a, &arguments.set_a)?,
-        experiment("B", &arguments.b, &arguments.set_b)?
-    );
-    let mut study = load_study_text(Origin::Disk(PathBuf::from("ab.toml")), &text)?;
+    let experiments = vec![arm("A", &arguments.a, &arguments.set_a)?, arm("B", &arguments.b, &arguments.set_b)?];
     // Compare every measure both arms have: the robot's, and those of behaviors of one name.
-    let names = |index: usize| {
-        RunReport::measure_names(
-            &study.experiments[index].plan.behaviors.iter().map(|behavior| behavior.name.clone()).collect::<Vec<_>>(),
-        )
-    };
-    let in_b = names(1);
-    study.comparisons = names(0)
+    let in_b = measure_names(&experiments[1]);
+    let comparisons = measure_names(&experiments[0])
         .into_iter()
         .filter(|name| in_b.contains(name))
         .map(|measure| Comparison {
@@ -123,6 +121,18 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
             expect: Expectation::AAhead,
         })
         .collect();
+    let study = Study {
+        name: "ab".into(),
+        title: "A/B comparison".into(),
+        description: String::new(),
+        fingerprint: String::new(),
+        experiments,
+        figures: Vec::new(),
+        comparisons,
+        curves: Vec::new(),
+        bars: Vec::new(),
+        trajectories: Vec::new(),
+    };
     let jobs: Vec<(usize, u64)> = (1..=arguments.seeds as u64).map(|seed| (0, seed)).collect();
     let execution = Execution { jobs: arguments.jobs, quiet: arguments.quiet, journal: None };
     let runs = run_jobs(std::slice::from_ref(&study), &jobs, &execution, &AtomicBool::new(false))?;
@@ -195,7 +205,7 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
                 series.push((format!("{arm}: {behavior}"), curve));
             }
         }
-        let every = ((u64::from(arguments.trials) * u64::from(arguments.steps)) / 100).max(1) as f64;
+        let every = curve_spacing(arguments.trials, arguments.steps) as f64;
         let svg = learning_curves("Learning curves, A against B", "average reward so far", &series, every);
         write_file(path, &encode_for_path(&svg, path)?, arguments.force)?;
     }

@@ -1,6 +1,6 @@
 //! `subsume compile FILE --emit plan|json|dot`
 
-use crate::inputs::plan_of_file;
+use crate::inputs::architecture_of_file;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -21,7 +21,7 @@ pub enum Emit {
 }
 
 pub fn run(arguments: &CompileArguments) -> Result<ExitCode, String> {
-    let plan = plan_of_file(&arguments.file)?;
+    let (plan, _) = architecture_of_file(&arguments.file)?;
     let text = match arguments.emit {
         Emit::Plan => subsume_dsl::emit::plan_text(&plan),
         Emit::Json => serde_json::to_string_pretty(&plan).map_err(|error| error.to_string())? + "\n",

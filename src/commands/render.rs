@@ -5,7 +5,7 @@ use crate::output::write_file;
 use crate::pictures::{encode_for_path, map::map_svg};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use subsume_runtime::trace::Trace;
+use subsume_runtime::sim::trace::Trace;
 
 #[derive(clap::Args)]
 pub struct RenderArguments {

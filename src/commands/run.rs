@@ -1,15 +1,12 @@
 //! `subsume run ARCH --world WORLD [--trials N] [--steps M] [--seed S] [--set K=V]...`
 
-use crate::inputs::{plan_of_file, print_diagnostics_of, profile_library_for, world_from_text};
+use crate::inputs::{architecture_of_file, read_text, setup_error};
 use crate::output::write_file;
 use crate::report_text::{run_csv, run_tables};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use subsume_dsl::overrides::{apply_override, check_overridden_plan};
-use subsume_runtime::body::RobotBody;
-use subsume_runtime::codec::StateCodec;
-use subsume_runtime::protocol::{run as run_protocol, Protocol, RunSetup};
-use subsume_runtime::tables_file::TablesFile;
+use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, RunOptions};
+use subsume_runtime::run::Experiment;
 
 #[derive(clap::Args)]
 pub struct RunArguments {
@@ -51,51 +48,29 @@ pub struct RunArguments {
 }
 
 pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
-    if arguments.trials == 0 || arguments.steps == 0 {
-        return Err("--trials and --steps must be at least 1".into());
-    }
-    let mut plan = plan_of_file(&arguments.architecture)?;
-    let profile = profile_library_for(&arguments.architecture)
-        .find(&plan.robot)
-        .map_err(|error| error.to_string())?
-        .ok_or_else(|| format!("unknown robot `{}`", plan.robot))?;
-    for text in &arguments.overrides {
-        if let Err((source, diagnostics)) = apply_override(&mut plan, text, Some(&profile)) {
-            print_diagnostics_of(&source, &diagnostics);
-            return Err(format!("--set {text} is not valid; nothing was run"));
-        }
-    }
-    check_overridden_plan(&plan)?;
-    let body = RobotBody::from_profile(&profile);
-    let world_text = std::fs::read_to_string(&arguments.world)
-        .map_err(|error| format!("cannot read {}: {error}", arguments.world.display()))?;
-    let world = world_from_text(&arguments.world.display().to_string(), &world_text, &body)?;
+    let (plan, profile) = architecture_of_file(&arguments.architecture)?;
+    let world_text = read_text(&arguments.world)?;
+    let world_origin = arguments.world.display().to_string();
+    let tables_origin = arguments.load_tables.as_ref().map(|path| path.display().to_string());
+    let tables_text = arguments.load_tables.as_deref().map(read_text).transpose()?;
     // Check every output before the run, so that a long run never ends in a refused write.
     for path in [&arguments.json, &arguments.csv, &arguments.trace, &arguments.save_tables].into_iter().flatten() {
         if path.exists() && !arguments.force {
             return Err(format!("{} already exists; pass --force to overwrite it", path.display()));
         }
     }
-    let loaded = match &arguments.load_tables {
-        Some(path) => {
-            let origin = path.display().to_string();
-            let text = std::fs::read_to_string(path).map_err(|error| format!("cannot read {origin}: {error}"))?;
-            let tables = TablesFile::from_json(&origin, &text)?;
-            let probe = subsume_runtime::agent::Agent::from_plan(&plan, StateCodec::from_profile(&profile));
-            tables.check_fits(&probe, &plan.robot, &plan.state_bits, &origin)?;
-            Some(tables)
-        }
-        None => None,
-    };
-    let setup = RunSetup {
-        profile: &profile,
-        body: &body,
-        world: &world,
-        protocol: Protocol { trials: arguments.trials, steps: arguments.steps, seed: arguments.seed },
-        load_tables: loaded.as_ref(),
-        record_trace: arguments.trace.is_some(),
-    };
-    let output = run_protocol(&plan, &setup);
+    let experiment = Experiment::new(ExperimentSetup {
+        plan,
+        profile,
+        world: NamedText { origin: &world_origin, text: &world_text },
+        overrides: &arguments.overrides,
+        tables: tables_origin.as_deref().zip(tables_text.as_deref()).map(|(origin, text)| NamedText { origin, text }),
+        trials: arguments.trials,
+        steps: arguments.steps,
+    })
+    .map_err(|problems| setup_error(&problems))?;
+    let output =
+        experiment.run(arguments.seed, RunOptions { record_trace: arguments.trace.is_some(), reload_tables: None });
     print!("{}", run_tables(&output.report));
     let json = |value: &dyn erased::Json| value.to_json();
     if let Some(path) = &arguments.json {
@@ -108,8 +83,7 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
         write_file(path, json(trace)?.as_bytes(), arguments.force)?;
     }
     if let Some(path) = &arguments.save_tables {
-        let tables = TablesFile::from_agent(&output.agent, &plan.robot, &plan.state_bits);
-        write_file(path, json(&tables)?.as_bytes(), arguments.force)?;
+        write_file(path, json(&output.tables())?.as_bytes(), arguments.force)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -13,8 +13,8 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
-use subsume_runtime::protocol::{run, RunSetup};
-use subsume_runtime::tables_file::TablesFile;
+use subsume_runtime::run::experiment::RunOptions;
+use subsume_runtime::run::report::curve_spacing;
 
 #[derive(clap::Args, Clone)]
 pub struct StudyOptions {
@@ -171,9 +171,7 @@ pub fn write_report(studies: &[Study], summaries: &[StudySummary], out: &Path, p
                 .experiments
                 .iter()
                 .find(|experiment| curve.experiments.contains(&experiment.id))
-                .map_or(1.0, |experiment| {
-                    ((u64::from(experiment.trials) * u64::from(experiment.steps)) / 100).max(1) as f64
-                });
+                .map_or(1.0, |experiment| curve_spacing(experiment.setup.trials(), experiment.setup.steps()) as f64);
             save(
                 format!("{}-curve-{}-{}", study.name, index + 1, curve.behavior),
                 learning_curves(&curve.title, &format!("{} average reward so far", curve.behavior), &series, every),
@@ -202,32 +200,14 @@ pub fn write_report(studies: &[Study], summaries: &[StudySummary], out: &Path, p
 /// The robot's path and coverage in the last trial of seed 1 of one experiment (after its
 /// source experiment, for a transfer experiment, so that it loads the same tables).
 fn trajectory_picture(study: &Study, index: usize) -> Result<String, String> {
-    let run_seed_one =
-        |experiment: &crate::study::file::Experiment, tables: Option<&TablesFile>, record_trace: bool| {
-            let setup = RunSetup {
-                profile: &experiment.profile,
-                body: &experiment.body,
-                world: &experiment.world,
-                protocol: experiment.protocol(1),
-                load_tables: tables,
-                record_trace,
-            };
-            run(&experiment.plan, &setup)
-        };
     let experiment = &study.experiments[index];
     let tables = experiment.load_tables_from.map(|source| {
-        let learned = &study.experiments[source];
-        let output = run_seed_one(learned, None, false);
-        TablesFile::from_agent(&output.agent, &learned.plan.robot, &learned.plan.state_bits)
+        study.experiments[source].setup.run(1, RunOptions { record_trace: false, reload_tables: None }).tables()
     });
-    let output = run_seed_one(experiment, tables.as_ref(), true);
+    let output = experiment.setup.run(1, RunOptions { record_trace: true, reload_tables: tables.as_ref() });
     let trace = output.trace.ok_or("internal error: no trace recorded")?;
     let trial = trace.trials.last().ok_or("internal error: an empty trace")?;
-    let title = format!("{} on {}: trial {} of seed 1", experiment.label, experiment.world.name, trace.trials.len());
-    Ok(map_svg(
-        &experiment.world,
-        &experiment.body,
-        Some((trial, trace.coverage_cell_in, trace.coverage_columns)),
-        &title,
-    ))
+    let world = experiment.setup.world();
+    let title = format!("{} on {}: trial {} of seed 1", experiment.label, world.name, trace.trials.len());
+    Ok(map_svg(world, experiment.setup.body(), Some((trial, trace.coverage_cell_in, trace.coverage_columns)), &title))
 }

@@ -2,9 +2,9 @@
 //! a trace, the coverage grid, the robot's path and the boxes' paths.
 
 use std::fmt::Write;
-use subsume_runtime::body::RobotBody;
-use subsume_runtime::trace::TrialTrace;
-use subsume_runtime::world::{StartHeading, World};
+use subsume_runtime::sim::body::RobotBody;
+use subsume_runtime::sim::trace::TrialTrace;
+use subsume_runtime::sim::world::{StartHeading, World};
 
 /// Pixels per inch are chosen so that the longer side of the arena is about 900 pixels.
 pub fn map_svg(world: &World, body: &RobotBody, trial: Option<(&TrialTrace, f32, usize)>, title: &str) -> String {

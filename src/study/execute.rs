@@ -12,8 +12,8 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
-use subsume_runtime::protocol::{run, RunSetup};
-use subsume_runtime::tables_file::TablesFile;
+use subsume_runtime::run::experiment::RunOptions;
+use subsume_runtime::run::tables_file::TablesFile;
 
 /// The measures and learning curves of one experiment run with one seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,18 +41,9 @@ pub fn run_seed(study: &Study, seed: u64) -> SeedRuns {
         .collect();
     for (index, experiment) in study.experiments.iter().enumerate() {
         let tables = experiment.load_tables_from.and_then(|source| learned[source].as_ref());
-        let setup = RunSetup {
-            profile: &experiment.profile,
-            body: &experiment.body,
-            world: &experiment.world,
-            protocol: experiment.protocol(seed),
-            load_tables: tables,
-            record_trace: false,
-        };
-        let output = run(&experiment.plan, &setup);
+        let output = experiment.setup.run(seed, RunOptions { record_trace: false, reload_tables: tables });
         if needed[index] {
-            learned[index] =
-                Some(TablesFile::from_agent(&output.agent, &experiment.plan.robot, &experiment.plan.state_bits));
+            learned[index] = Some(output.tables());
         }
         runs.push(ExperimentRun {
             experiment: experiment.id.clone(),
@@ -112,11 +103,12 @@ pub fn run_jobs(
                 }
                 let runs = run_seed(&studies[*study], *seed);
                 if let Some(journal) = &journal {
-                    let line = serde_json::to_string(&runs).unwrap_or_default();
-                    let mut file = journal.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-                    if let Err(error) = writeln!(file, "{line}").and_then(|()| file.flush()) {
-                        *journal_error.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) =
-                            Some(error.to_string());
+                    let written = serde_json::to_string(&runs).map_err(|error| error.to_string()).and_then(|line| {
+                        let mut file = journal.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+                        writeln!(file, "{line}").and_then(|()| file.flush()).map_err(|error| error.to_string())
+                    });
+                    if let Err(error) = written {
+                        *journal_error.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) = Some(error);
                     }
                 }
                 progress.inc(1);

@@ -3,19 +3,12 @@
 //! pictures to draw. Everything is checked before any run starts; errors name file and line.
 
 use crate::embedded::{self, Origin};
-use crate::inputs::{print_diagnostics, profile_library_for, world_from_text};
+use crate::inputs::{print_diagnostics, profile_library_for};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use subsume_dsl::overrides::{apply_override, check_overridden_plan};
-use subsume_dsl::plan::Plan;
-use subsume_dsl::robot::RobotProfile;
 use subsume_dsl::source::SourceFile;
-use subsume_runtime::agent::Agent;
-use subsume_runtime::body::RobotBody;
-use subsume_runtime::codec::StateCodec;
-use subsume_runtime::protocol::{Protocol, RunReport};
-use subsume_runtime::world::World;
+use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, SetupProblem};
+use subsume_runtime::run::report::RunReport;
 use toml::Spanned;
 
 #[derive(Debug, Deserialize)]
@@ -121,24 +114,14 @@ pub struct Study {
     pub trajectories: Vec<usize>,
 }
 
+/// One experiment of a study: a checked run setup under the study's name for it.
 #[derive(Debug, Clone)]
 pub struct Experiment {
     pub id: String,
     pub label: String,
-    pub plan: Plan,
-    pub profile: Arc<RobotProfile>,
-    pub body: Arc<RobotBody>,
-    pub world: Arc<World>,
-    pub trials: u32,
-    pub steps: u32,
+    pub setup: subsume_runtime::run::Experiment,
     /// Reload the tables this earlier experiment learned with the same seed, before every trial.
     pub load_tables_from: Option<usize>,
-}
-
-impl Experiment {
-    pub fn protocol(&self, seed: u64) -> Protocol {
-        Protocol { trials: self.trials, steps: self.steps, seed }
-    }
 }
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -241,9 +224,7 @@ pub fn load_study_text(origin: Origin, text: &str) -> Result<Study, String> {
         found
     };
     let check_measure = |experiment: usize, measure: &Spanned<String>, problems: &mut Vec<String>| {
-        let names = RunReport::measure_names(
-            &experiments[experiment].plan.behaviors.iter().map(|behavior| behavior.name.clone()).collect::<Vec<_>>(),
-        );
+        let names = measure_names(&experiments[experiment]);
         if !names.iter().any(|name| name == measure.get_ref()) {
             let hint = subsume_dsl::suggest::did_you_mean(measure.get_ref(), names.iter().map(String::as_str))
                 .map_or(String::new(), |hint| format!("; {hint}"));
@@ -289,7 +270,13 @@ pub fn load_study_text(origin: Origin, text: &str) -> Result<Study, String> {
     for curve in &parsed.curves {
         let members: Vec<Option<usize>> = curve.experiments.iter().map(|id| find(id, &mut problems)).collect();
         for index in members.iter().flatten() {
-            if !experiments[*index].plan.behaviors.iter().any(|behavior| &behavior.name == curve.behavior.get_ref()) {
+            if !experiments[*index]
+                .setup
+                .plan()
+                .behaviors
+                .iter()
+                .any(|behavior| &behavior.name == curve.behavior.get_ref())
+            {
                 problems.push(format!(
                     "{}: experiment `{}` has no behavior `{}`",
                     located.at(&curve.behavior),
@@ -335,6 +322,11 @@ pub fn load_study_text(origin: Origin, text: &str) -> Result<Study, String> {
     })
 }
 
+/// The measures a run of this experiment reports.
+pub fn measure_names(experiment: &Experiment) -> Vec<String> {
+    RunReport::measure_names(experiment.setup.plan().behaviors.iter().map(|behavior| behavior.name.as_str()))
+}
+
 fn load_experiment(
     directory: &Path,
     experiment: &ExperimentFile,
@@ -344,12 +336,6 @@ fn load_experiment(
 ) -> Result<Experiment, Vec<String>> {
     let id = experiment.id.get_ref();
     let mut problems = Vec::new();
-    if *experiment.trials.get_ref() == 0 || *experiment.steps.get_ref() == 0 {
-        problems.push(format!(
-            "{}: experiment `{id}` needs at least one trial and one step",
-            located.at(&experiment.trials)
-        ));
-    }
     let architecture = embedded::read(directory, experiment.architecture.get_ref());
     let world = embedded::read(directory, experiment.world.get_ref());
     let ((architecture_origin, architecture_text), (world_origin, world_text)) = match (architecture, world) {
@@ -373,7 +359,7 @@ fn load_experiment(
     let library = profile_library_for(&architecture_path);
     let (source, compiled) =
         subsume_dsl::compile_bytes(&architecture_origin.describe(), architecture_text.as_bytes(), &library);
-    let Some(mut plan) = compiled.plan.clone() else {
+    let (Some(plan), Some(profile)) = (compiled.plan.clone(), compiled.profile.clone()) else {
         print_diagnostics(&source, &compiled);
         problems.push(format!(
             "{}: {} has errors (shown above)",
@@ -382,35 +368,31 @@ fn load_experiment(
         ));
         return Err(problems);
     };
-    let profile = match library.find(&plan.robot) {
-        Ok(Some(profile)) => profile,
-        Ok(None) => {
-            problems.push(format!("{}: unknown robot `{}`", located.at(&experiment.architecture), plan.robot));
-            return Err(problems);
-        }
-        Err(error) => {
-            problems.push(format!("{}: {error}", located.at(&experiment.architecture)));
-            return Err(problems);
-        }
-    };
-    fingerprint_text.push_str(&format!("{profile:?}"));
-    for text in &experiment.set {
-        if let Err((_, diagnostics)) = apply_override(&mut plan, text.get_ref(), Some(&profile)) {
-            let messages: Vec<String> = diagnostics
-                .iter()
-                .map(|diagnostic| format!("{} {}", diagnostic.code.as_str(), diagnostic.message))
-                .collect();
-            problems.push(format!("{}: override `{}`: {}", located.at(text), text.get_ref(), messages.join("; ")));
-        }
-    }
-    if let Err(error) = check_overridden_plan(&plan) {
-        problems.push(format!("{}: {error}", located.at(&experiment.id)));
-    }
-    let body = RobotBody::from_profile(&profile);
-    let world = match world_from_text(&world_origin.describe(), &world_text, &body) {
-        Ok(world) => world,
-        Err(error) => {
-            problems.push(format!("{}: {error}", located.at(&experiment.world)));
+    // The profile's canonical JSON: stable bytes whatever file or built-in copy it came from.
+    fingerprint_text.push_str(&serde_json::to_string(&profile).map_err(|error| vec![error.to_string()])?);
+    let overrides: Vec<String> = experiment.set.iter().map(|text| text.get_ref().clone()).collect();
+    let world_name = world_origin.describe();
+    let setup = subsume_runtime::run::Experiment::new(ExperimentSetup {
+        plan,
+        profile,
+        world: NamedText { origin: &world_name, text: &world_text },
+        overrides: &overrides,
+        tables: None,
+        trials: *experiment.trials.get_ref(),
+        steps: *experiment.steps.get_ref(),
+    });
+    let setup = match setup {
+        Ok(setup) => setup,
+        Err(setup_problems) => {
+            for problem in setup_problems {
+                let at = match &problem {
+                    SetupProblem::Protocol(_) => located.at(&experiment.trials),
+                    SetupProblem::Override { index, .. } => located.at(&experiment.set[*index]),
+                    SetupProblem::Plan(_) | SetupProblem::Tables(_) => located.at(&experiment.id),
+                    SetupProblem::World(_) => located.at(&experiment.world),
+                };
+                problems.push(format!("{at}: experiment `{id}`: {problem}"));
+            }
             return Err(problems);
         }
     };
@@ -426,19 +408,8 @@ fn load_experiment(
                 None
             }
             Some(index) => {
-                let learned = Agent::from_plan(&earlier[index].plan, StateCodec::from_profile(&earlier[index].profile));
-                let tables = subsume_runtime::tables_file::TablesFile::from_agent(
-                    &learned,
-                    &earlier[index].plan.robot,
-                    &earlier[index].plan.state_bits,
-                );
-                let probe = Agent::from_plan(&plan, StateCodec::from_profile(&profile));
-                if let Err(error) = tables.check_fits(
-                    &probe,
-                    &plan.robot,
-                    &plan.state_bits,
-                    &format!("tables of `{}`", source.get_ref()),
-                ) {
+                let origin = format!("tables of `{}`", source.get_ref());
+                if let Err(error) = setup.accepts_layout(&earlier[index].setup.table_layout(), &origin) {
                     problems.push(format!("{}: {error}", located.at(source)));
                 }
                 Some(index)
@@ -451,12 +422,7 @@ fn load_experiment(
     Ok(Experiment {
         id: id.clone(),
         label: if experiment.label.is_empty() { id.clone() } else { experiment.label.clone() },
-        plan,
-        profile: Arc::new(profile),
-        body: Arc::new(body),
-        world: Arc::new(world),
-        trials: *experiment.trials.get_ref(),
-        steps: *experiment.steps.get_ref(),
+        setup,
         load_tables_from,
     })
 }

@@ -105,7 +105,7 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns]) -> Result<S
             })
             .collect();
         let mut curves = BTreeMap::new();
-        for behavior in &experiment.plan.behaviors {
+        for behavior in &experiment.setup.plan().behaviors {
             let series: Vec<&Vec<Option<f64>>> = runs
                 .iter()
                 .filter_map(|seed_runs| seed_runs.runs.iter().find(|run| run.experiment == experiment.id))
@@ -125,10 +125,10 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns]) -> Result<S
             experiment.id.clone(),
             ExperimentSummary {
                 label: experiment.label.clone(),
-                architecture: experiment.plan.architecture.clone(),
-                world: experiment.world.name.clone(),
-                trials: experiment.trials,
-                steps: experiment.steps,
+                architecture: experiment.setup.plan().architecture.clone(),
+                world: experiment.setup.world().name.clone(),
+                trials: experiment.setup.trials(),
+                steps: experiment.setup.steps(),
                 tables_from: experiment.load_tables_from.map(|index| study.experiments[index].id.clone()),
                 measures,
                 curves,

@@ -2,7 +2,7 @@
 //! rectangle within the influence distance of any point of the cell. A step looks up one cell
 //! and gets a short slice, with no search and no allocation, whatever the size of the map.
 
-use crate::geometry::Point;
+use crate::sim::geometry::Point;
 use parry2d::bounding_volume::Aabb;
 
 #[derive(Debug, Clone)]

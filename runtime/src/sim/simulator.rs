@@ -2,12 +2,12 @@
 //! what happened. State is passed explicitly; there are no globals, and every random draw comes
 //! from the generator the caller passes.
 
-use crate::body::{Motion, RobotBody};
-use crate::coverage::CoverageGrid;
-use crate::geometry::{direction, Point};
-use crate::motion::forward;
-use crate::sensors::{sense, Percept};
-use crate::world::{StartHeading, World};
+use crate::sim::body::{Motion, RobotBody};
+use crate::sim::coverage::CoverageGrid;
+use crate::sim::geometry::{direction, Point};
+use crate::sim::motion::forward;
+use crate::sim::sensors::{sense, Percept};
+use crate::sim::world::{StartHeading, World};
 use rand::Rng;
 use std::f32::consts::TAU;
 

@@ -1,6 +1,6 @@
 //! The coverage grid: which cells of a fine grid the robot's disk has ever overlapped.
 
-use crate::geometry::{capsule_overlaps, Point};
+use crate::sim::geometry::{capsule_overlaps, Point};
 use parry2d::bounding_volume::Aabb;
 
 #[derive(Debug, Clone, PartialEq)]

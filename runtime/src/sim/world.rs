@@ -1,9 +1,9 @@
 //! World files: the static floor map (arena, walls, fixed obstacles, boxes, start pose), read
 //! from TOML and checked before anything runs. A broken file is named with the field at fault.
 
-use crate::body::RobotBody;
-use crate::geometry::{rectangle, rectangles_overlap, Point, Vector};
-use crate::spatial_index::SpatialIndex;
+use crate::sim::body::RobotBody;
+use crate::sim::geometry::{rectangle, rectangles_overlap, Point, Vector};
+use crate::sim::spatial_index::SpatialIndex;
 use parry2d::bounding_volume::{Aabb, BoundingVolume};
 use parry2d::math::Isometry;
 use parry2d::shape::{Ball, Cuboid};

@@ -1,7 +1,7 @@
 //! The robot's body as the simulator needs it: geometry read off a robot profile, in inches
 //! and radians. The simulator sees this, never the language.
 
-use crate::geometry::{direction, rotate, Vector};
+use crate::sim::geometry::{direction, rotate, Vector};
 use subsume_dsl::robot::RobotProfile;
 
 #[derive(Debug, Clone)]

@@ -1,9 +1,12 @@
-//! Learners: one-step Q-learning on a table, spread to similar states (Hamming or weighted
-//! Hamming), with reward percolation back over the behavior's last moves; and [MC91]'s
-//! statistical clustering. A learner sees percept bits and rewards, never geometry.
+//! The table learner: one-step Q-learning on a table, spread to similar states (Hamming or
+//! weighted Hamming), with reward percolation back over the behavior's last moves; or, with
+//! `method = clustering(..)`, [MC91]'s statistical clustering in place of the table. A learner
+//! sees percept bits and rewards, never geometry.
 
-use crate::codec::StateCodec;
-use crate::table::{QTable, Row, MAX_ACTIONS};
+use crate::learn::clustering::{Cluster, Clustering};
+use crate::learn::codec::StateCodec;
+use crate::learn::table::{QTable, Row, MAX_ACTIONS};
+use serde::{Deserialize, Serialize};
 use subsume_dsl::plan::{Generalize, LearnerSettings, Method, Spread, TableStorage};
 
 /// One move of a behavior: state, action, reward, next state (raw percept bits).
@@ -15,11 +18,90 @@ pub struct Transition {
     pub next: u32,
 }
 
+/// What a learner's keys mean, so that learned values are only ever loaded into a learner that
+/// reads them the same way. Written in table files as `dense-states`, `reduced-N`, `clusters`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum TableEncoding {
+    /// Keys are dense indices of the robot's reachable raw states.
+    DenseStates,
+    /// Keys are codes of the profile's reduced state of this many bits (weighted Hamming).
+    Reduced { bits: u32 },
+    /// No table: clusters per action.
+    Clusters,
+}
+
+impl TableEncoding {
+    /// The encoding a learner with these settings uses. [`Learner::new`] builds its model from
+    /// the same function, so a plan's encoding is known without building a learner.
+    pub fn for_settings(settings: &LearnerSettings, codec: &StateCodec) -> TableEncoding {
+        match (&settings.method, &settings.generalize) {
+            (Method::Clustering { .. }, _) => TableEncoding::Clusters,
+            (Method::Q, Generalize::WeightedHamming { .. }) => {
+                TableEncoding::Reduced { bits: codec.reduced_bit_count() as u32 }
+            }
+            (Method::Q, Generalize::None | Generalize::Hamming { .. }) => TableEncoding::DenseStates,
+        }
+    }
+
+    /// How many keys a table of this encoding has (`None` for clusters).
+    pub fn keys(self, codec: &StateCodec) -> Option<u64> {
+        match self {
+            TableEncoding::DenseStates => Some(codec.dense_states as u64),
+            TableEncoding::Reduced { bits } => Some(1u64 << bits.min(63)),
+            TableEncoding::Clusters => None,
+        }
+    }
+}
+
+impl std::fmt::Display for TableEncoding {
+    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TableEncoding::DenseStates => write!(formatter, "dense-states"),
+            TableEncoding::Reduced { bits } => write!(formatter, "reduced-{bits}"),
+            TableEncoding::Clusters => write!(formatter, "clusters"),
+        }
+    }
+}
+
+impl From<TableEncoding> for String {
+    fn from(encoding: TableEncoding) -> String {
+        encoding.to_string()
+    }
+}
+
+impl TryFrom<String> for TableEncoding {
+    type Error = String;
+
+    fn try_from(text: String) -> Result<TableEncoding, String> {
+        match text.as_str() {
+            "dense-states" => Ok(TableEncoding::DenseStates),
+            "clusters" => Ok(TableEncoding::Clusters),
+            other => other
+                .strip_prefix("reduced-")
+                .and_then(|bits| bits.parse::<u32>().ok())
+                .filter(|bits| *bits <= 30)
+                .map(|bits| TableEncoding::Reduced { bits })
+                .ok_or_else(|| {
+                    format!("unknown table encoding `{other}` (expected `dense-states`, `reduced-N` or `clusters`)")
+                }),
+        }
+    }
+}
+
+/// A learner's values, as table files keep them: the non-zero rows of a table, or the clusters.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LearnedValues {
+    Rows(Vec<(u32, Vec<f32>)>),
+    Clusters(Vec<Vec<Cluster>>),
+}
+
 #[derive(Debug, Clone)]
 pub struct Learner {
-    pub settings: LearnerSettings,
+    pub(crate) settings: LearnerSettings,
     actions: usize,
-    pub model: Model,
+    encoding: TableEncoding,
+    model: Model,
     /// The behavior's latest moves, newest last, for percolation (`backup`).
     recent: RecentMoves,
     /// Keys updated in their own right, as a bitset: where `spread = existing` may spread to.
@@ -27,7 +109,7 @@ pub struct Learner {
 }
 
 #[derive(Debug, Clone)]
-pub enum Model {
+enum Model {
     /// Keys are dense raw-state keys (Hamming or no spread) or reduced codes (weighted Hamming).
     Table {
         table: QTable,
@@ -37,11 +119,11 @@ pub enum Model {
 }
 
 #[derive(Debug, Clone)]
-pub enum Keying {
+enum Keying {
     Dense {
         radius: u32,
     },
-    /// Reduced 9-bit codes, and each code's neighbours within the weighted radius.
+    /// Reduced codes, and each code's neighbours within the weighted radius.
     Reduced {
         neighbours: Vec<Vec<u32>>,
     },
@@ -49,19 +131,20 @@ pub enum Keying {
 
 impl Learner {
     pub fn new(settings: &LearnerSettings, codec: &StateCodec, actions: usize) -> Learner {
-        let model = match &settings.method {
-            Method::Clustering { epsilon, delta, rho } => {
+        let encoding = TableEncoding::for_settings(settings, codec);
+        let model = match (&settings.method, encoding) {
+            (Method::Clustering { epsilon, delta, rho }, _) => {
                 Model::Clusters(Clustering::new(codec.state_bits, actions, *epsilon as f32, *delta as f32, *rho as f32))
             }
-            Method::Q => {
-                let (keys, keying) = match settings.generalize {
-                    Generalize::None => (codec.dense_states, Keying::Dense { radius: 0 }),
-                    Generalize::Hamming { radius } => (codec.dense_states, Keying::Dense { radius }),
-                    Generalize::WeightedHamming { radius, bump, stuck, near, other } => (
-                        1usize << codec.reduced_bit_count(),
-                        Keying::Reduced { neighbours: codec.weighted_neighbours(radius, [bump, stuck, near, other]) },
-                    ),
+            (Method::Q, encoding) => {
+                let keying = match settings.generalize {
+                    Generalize::None => Keying::Dense { radius: 0 },
+                    Generalize::Hamming { radius } => Keying::Dense { radius },
+                    Generalize::WeightedHamming { radius, bump, stuck, near, other } => {
+                        Keying::Reduced { neighbours: codec.weighted_neighbours(radius, [bump, stuck, near, other]) }
+                    }
                 };
+                let keys = encoding.keys(codec).unwrap_or(0) as usize;
                 let table = match settings.table {
                     TableStorage::Dense => QTable::dense(keys, actions),
                     TableStorage::Sparse => QTable::sparse(actions),
@@ -74,7 +157,48 @@ impl Learner {
             _ => codec.dense_states,
         };
         let updated = if settings.spread == Spread::Existing { vec![0; keys.div_ceil(64)] } else { Vec::new() };
-        Learner { settings: settings.clone(), actions, model, recent: RecentMoves::default(), updated }
+        Learner { settings: settings.clone(), actions, encoding, model, recent: RecentMoves::default(), updated }
+    }
+
+    pub fn encoding(&self) -> TableEncoding {
+        self.encoding
+    }
+
+    /// The learned values, for a table file.
+    pub fn export(&self) -> LearnedValues {
+        match &self.model {
+            Model::Table { table, .. } => LearnedValues::Rows(table.nonzero_rows()),
+            Model::Clusters(clustering) => LearnedValues::Clusters(clustering.clusters.clone()),
+        }
+    }
+
+    /// Replaces the learned values with these (checked against this learner's encoding by the
+    /// caller). Rows loaded count as updated in their own right, so `spread = existing` may
+    /// reach them; clusters are replaced per action listed.
+    pub fn import(&mut self, values: &LearnedValues) {
+        match (&mut self.model, values) {
+            (Model::Table { table, .. }, LearnedValues::Rows(rows)) => {
+                table.zero();
+                for (key, row) in rows {
+                    for (action, value) in row.iter().enumerate() {
+                        table.load(*key, action, *value);
+                    }
+                }
+                for (key, _) in rows {
+                    if let Some(word) = self.updated.get_mut(*key as usize / 64) {
+                        *word |= 1 << (key % 64);
+                    }
+                }
+            }
+            (Model::Clusters(clustering), LearnedValues::Clusters(per_action)) => {
+                let actions = clustering.clusters.len();
+                for (action, clusters) in per_action.iter().enumerate().take(actions) {
+                    clustering.clusters[action] = clusters.clone();
+                }
+            }
+            // A mismatch is refused when the tables are checked, before any run.
+            _ => {}
+        }
     }
 
     /// Q(state, a) for every action.
@@ -126,14 +250,6 @@ impl Learner {
                 self.update(codec, earlier, beta, gamma, false);
             }
             self.recent.push(keyed, depth);
-        }
-    }
-
-    /// Marks a key as updated in its own right (for tables loaded from a file: their rows
-    /// exist, so `spread = existing` may reach them).
-    pub fn mark_updated(&mut self, key: u32) {
-        if let Some(word) = self.updated.get_mut(key as usize / 64) {
-            *word |= 1 << (key % 64);
         }
     }
 
@@ -240,148 +356,6 @@ impl RecentMoves {
     }
 }
 
-/// [MC91]'s statistical clustering: per action, clusters of states, each a vector of bit
-/// probabilities with a Q value. Probabilities stay within `[FLOOR, 1 - FLOOR]` so that no
-/// cluster gives any state probability zero.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Clustering {
-    bits: usize,
-    epsilon: f32,
-    delta: f32,
-    rho: f32,
-    pub clusters: Vec<Vec<Cluster>>,
-    /// Clusters ever made, merged or not.
-    pub created: usize,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct Cluster {
-    pub probabilities: Vec<f32>,
-    pub value: f32,
-    pub count: f32,
-}
-
-/// chosen: bit probabilities never reach 0 or 1, so a single unusual bit lowers a state's
-/// membership by a factor of 19 rather than to zero.
-pub const FLOOR: f32 = 0.05;
-
-/// chosen: at most this many clusters per action; past it, a state that matches none is merged
-/// into its most probable cluster instead, which bounds memory and time per step.
-pub const MAX_CLUSTERS: usize = 256;
-
-impl Clustering {
-    pub fn new(bits: usize, actions: usize, epsilon: f32, delta: f32, rho: f32) -> Clustering {
-        Clustering { bits, epsilon, delta, rho, clusters: vec![Vec::new(); actions], created: 0 }
-    }
-
-    /// P(state in cluster): the product of p or 1 - p over the bits.
-    pub fn membership(&self, cluster: &Cluster, state: u32) -> f32 {
-        (0..self.bits).fold(1.0, |product, bit| {
-            let p = cluster.probabilities[bit];
-            product * if state & (1 << bit) != 0 { p } else { 1.0 - p }
-        })
-    }
-
-    /// Q(state, a) = sum of P(s in c) Q(c) over a's clusters, over the sum of P(s in c).
-    pub fn value(&self, state: u32, action: usize) -> f32 {
-        let (mut weighted, mut total) = (0.0f32, 0.0f32);
-        for cluster in &self.clusters[action] {
-            let membership = self.membership(cluster, state);
-            weighted += membership * cluster.value;
-            total += membership;
-        }
-        if total > 0.0 {
-            weighted / total
-        } else {
-            0.0
-        }
-    }
-
-    pub fn values(&self, state: u32) -> Row {
-        let mut row = [0.0; MAX_ACTIONS];
-        for (action, slot) in row.iter_mut().enumerate().take(self.clusters.len()) {
-            *slot = self.value(state, action);
-        }
-        row
-    }
-
-    /// One update towards `target` for (state, action): the state's new estimate joins the most
-    /// probable cluster that it matches (P > epsilon and estimates within delta), or starts a
-    /// new cluster; the changed cluster then absorbs any cluster within rho whose value is
-    /// within delta.
-    pub fn learn(&mut self, state: u32, action: usize, target: f32, beta: f32) {
-        let estimate = self.value(state, action);
-        let updated = estimate + beta * (target - estimate);
-        let mut best: Option<(usize, f32)> = None;
-        for (index, cluster) in self.clusters[action].iter().enumerate() {
-            let membership = self.membership(cluster, state);
-            let matches = membership > self.epsilon && (updated - cluster.value).abs() < self.delta;
-            if matches && best.is_none_or(|(_, p)| membership > p) {
-                best = Some((index, membership));
-            }
-        }
-        if best.is_none() && self.clusters[action].len() >= MAX_CLUSTERS {
-            best = self.clusters[action]
-                .iter()
-                .enumerate()
-                .map(|(index, cluster)| (index, self.membership(cluster, state)))
-                .max_by(|a, b| a.1.total_cmp(&b.1));
-        }
-        let changed = match best {
-            Some((index, _)) => {
-                let cluster = &mut self.clusters[action][index];
-                let count = cluster.count;
-                for bit in 0..self.bits {
-                    let on = if state & (1 << bit) != 0 { 1.0 } else { 0.0 };
-                    let p = (cluster.probabilities[bit] * count + on) / (count + 1.0);
-                    cluster.probabilities[bit] = p.clamp(FLOOR, 1.0 - FLOOR);
-                }
-                cluster.value += beta * (target - cluster.value);
-                cluster.count += 1.0;
-                index
-            }
-            None => {
-                let probabilities =
-                    (0..self.bits).map(|bit| if state & (1 << bit) != 0 { 1.0 - FLOOR } else { FLOOR }).collect();
-                self.clusters[action].push(Cluster { probabilities, value: updated, count: 1.0 });
-                self.created += 1;
-                self.clusters[action].len() - 1
-            }
-        };
-        self.merge_into(action, changed);
-    }
-
-    fn merge_into(&mut self, action: usize, index: usize) {
-        let mut index = index;
-        let mut other = 0;
-        while other < self.clusters[action].len() {
-            if other == index {
-                other += 1;
-                continue;
-            }
-            let (a, b) = (&self.clusters[action][index], &self.clusters[action][other]);
-            let distance =
-                a.probabilities.iter().zip(&b.probabilities).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt();
-            if distance < self.rho && (a.value - b.value).abs() < self.delta {
-                let absorbed = self.clusters[action].remove(other);
-                if other < index {
-                    index -= 1;
-                }
-                let kept = &mut self.clusters[action][index];
-                let total = kept.count + absorbed.count;
-                for (p, q) in kept.probabilities.iter_mut().zip(&absorbed.probabilities) {
-                    *p = (*p * kept.count + q * absorbed.count) / total;
-                }
-                kept.value = (kept.value * kept.count + absorbed.value * absorbed.count) / total;
-                kept.count = total;
-                other = 0;
-            } else {
-                other += 1;
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -475,32 +449,6 @@ mod tests {
         plain.learn(&codec, Transition { state: a, action: 0, reward: 0.0, next: b });
         plain.learn(&codec, Transition { state: b, action: 0, reward: 2.0, next: c });
         assert_eq!(plain.values(&codec, a)[0], 0.0);
-    }
-
-    #[test]
-    fn one_cluster_merge_by_hand() {
-        let mut clustering = Clustering::new(2, 1, 0.2, 0.5, 0.5);
-        // State 0b01 starts a cluster with p = [0.95, 0.05] and value 0.5 * 1 = 0.5.
-        clustering.learn(0b01, 0, 1.0, 0.5);
-        assert_eq!(clustering.clusters[0].len(), 1);
-        assert!((clustering.value(0b01, 0) - 0.5).abs() < 1e-6);
-        // State 0b10 has P = 0.05 * 0.05 < epsilon: a second cluster, p = [0.05, 0.95].
-        clustering.learn(0b10, 0, 1.0, 0.5);
-        assert_eq!(clustering.clusters[0].len(), 2);
-        // State 0b11 matches both (P = 0.0475 each... below epsilon 0.2): a third cluster whose
-        // distance to each of the others is sqrt(0.9^2) = 0.9 > rho, so nothing merges yet.
-        clustering.learn(0b11, 0, 1.0, 0.5);
-        assert_eq!(clustering.clusters[0].len(), 3);
-        // A looser rho merges the two nearest clusters with equal values into one.
-        let mut loose = Clustering::new(2, 1, 0.2, 0.5, 1.0);
-        loose.learn(0b01, 0, 1.0, 0.5);
-        loose.learn(0b11, 0, 1.0, 0.5);
-        assert_eq!(loose.clusters[0].len(), 1, "{:?}", loose.clusters);
-        let merged = &loose.clusters[0][0];
-        assert_eq!(merged.count, 2.0);
-        assert!((merged.probabilities[0] - 0.95).abs() < 1e-6);
-        assert!((merged.probabilities[1] - 0.5).abs() < 1e-6);
-        assert_eq!(loose.created, 2);
     }
 
     #[test]

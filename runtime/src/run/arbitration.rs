@@ -2,7 +2,7 @@
 //! applicability and history; or a finite-state machine with ordered rules, `from any` first,
 //! and history counters that reset on entry and count down to `expired`.
 
-use crate::predicate::{Compiled, Moment3};
+use crate::run::predicate::{Compiled, Moment3};
 use subsume_dsl::plan::{Guard, Plan, Wiring};
 
 #[derive(Debug, Clone)]

@@ -1,8 +1,10 @@
 //! Sensing: the eight sonar cones, the BUMP detector, and the percept they make.
 
-use crate::body::RobotBody;
-use crate::geometry::{closest_point, cone_distance_given_nearest, direction, point_distance, rotate, Point, Vector};
-use crate::world::World;
+use crate::sim::body::RobotBody;
+use crate::sim::geometry::{
+    closest_point, cone_distance_given_nearest, direction, point_distance, rotate, Point, Vector,
+};
+use crate::sim::world::World;
 use parry2d::bounding_volume::Aabb;
 
 /// The raw percept: one bit per sonar unit and bin (unit-major), then BUMP, then STUCK, in the

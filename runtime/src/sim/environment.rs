@@ -1,30 +1,34 @@
 //! A small environment API for driving the simulator from your own Rust code:
-//! `reset(seed)` gives the first percept, `step(action)` what happened.
+//! `reset(seed)` gives the first percept, `step(action)` what happened. Trials start exactly as
+//! the protocol's do: `reset_trial(seed, trial)` replays trial `trial` of a run with `seed`.
 
-use crate::body::RobotBody;
-use crate::sensors::Percept;
-use crate::simulator::{reset, step, SimState, StepOutcome};
-use crate::world::World;
-use rand::SeedableRng;
-use rand_pcg::Pcg64Mcg;
+use crate::sim::body::RobotBody;
+use crate::sim::seeding::trial_start_rng;
+use crate::sim::sensors::Percept;
+use crate::sim::simulator::{reset, step, SimState, StepOutcome};
+use crate::sim::world::World;
 use std::sync::Arc;
 
 pub struct Environment {
     world: Arc<World>,
     body: RobotBody,
     state: Option<SimState>,
-    rng: Pcg64Mcg,
 }
 
 impl Environment {
     pub fn new(world: Arc<World>, body: RobotBody) -> Environment {
-        Environment { world, body, state: None, rng: Pcg64Mcg::seed_from_u64(0) }
+        Environment { world, body, state: None }
     }
 
-    /// Starts a trial whose random draws (the start heading) all come from `seed`.
+    /// Starts the first trial of a run with `seed`: the same start a protocol run gets.
     pub fn reset(&mut self, seed: u64) -> Percept {
-        self.rng = Pcg64Mcg::seed_from_u64(seed);
-        let state = reset(&self.world, &self.body, &mut self.rng, self.state.take());
+        self.reset_trial(seed, 0)
+    }
+
+    /// Starts trial `trial` (counted from 0) of a run with `seed`, drawing its start exactly as
+    /// the protocol does.
+    pub fn reset_trial(&mut self, seed: u64, trial: u32) -> Percept {
+        let state = reset(&self.world, &self.body, &mut trial_start_rng(seed, trial), self.state.take());
         let percept = state.percept;
         self.state = Some(state);
         percept

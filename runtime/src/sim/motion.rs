@@ -5,8 +5,8 @@
 //! a wall, an obstacle or another box; boxes do not push boxes. The move is blocked (STUCK)
 //! when the robot ends short of the full step.
 
-use crate::geometry::{direction, disk_sweep, rectangle_sweep, Point};
-use crate::world::World;
+use crate::sim::geometry::{direction, disk_sweep, rectangle_sweep, Point};
+use crate::sim::world::World;
 
 /// Gap kept between surfaces that stop against each other, so that float rounding can never
 /// make them overlap. A hundredth of an inch is far below anything a sensor resolves.

@@ -1,0 +1,240 @@
+//! The front door of every run: an [`Experiment`] is built once from a compiled architecture
+//! (its plan and the robot profile it resolved), a world, `--set` overrides, the trial counts
+//! and tables to load. Building it checks all of them together and reports every problem;
+//! once built, it runs any seed, and the same seed always gives the same numbers.
+
+use crate::learn::codec::StateCodec;
+use crate::run::agent::Agent;
+use crate::run::report::RunReport;
+use crate::run::tables_file::{TableLayout, TablesFile};
+use crate::run::trial::run_trials;
+use crate::sim::body::RobotBody;
+use crate::sim::trace::Trace;
+use crate::sim::world::World;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+use subsume_dsl::diagnostic::Diagnostic;
+use subsume_dsl::overrides::{apply_override, check_overridden_plan};
+use subsume_dsl::plan::Plan;
+use subsume_dsl::robot::RobotProfile;
+use subsume_dsl::source::SourceFile;
+
+/// One run's shape: trials of `steps` moves, every draw derived from `seed`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Protocol {
+    pub trials: u32,
+    pub steps: u32,
+    pub seed: u64,
+}
+
+/// A text and the name it is shown under in messages (a path, or `<built-in ...>`).
+#[derive(Debug, Clone, Copy)]
+pub struct NamedText<'a> {
+    pub origin: &'a str,
+    pub text: &'a str,
+}
+
+/// Everything an experiment is made of, before it is checked.
+pub struct ExperimentSetup<'a> {
+    /// The compiled plan and the robot profile the compiler resolved for it.
+    pub plan: Plan,
+    pub profile: RobotProfile,
+    /// The world file's text; it is checked against the robot's body.
+    pub world: NamedText<'a>,
+    /// `KEY=VALUE` overrides, applied in order, each checked like the architecture file.
+    pub overrides: &'a [String],
+    /// A table file to reload before every trial (the transfer protocol of [M97]).
+    pub tables: Option<NamedText<'a>>,
+    pub trials: u32,
+    pub steps: u32,
+}
+
+/// Why an experiment cannot be built. A setup gathers every problem before it refuses.
+#[derive(Debug, Clone)]
+pub enum SetupProblem {
+    /// Trial or move counts out of range.
+    Protocol(String),
+    /// Override number `index` is not valid; its diagnostics refer to `source`, the override's text.
+    Override {
+        index: usize,
+        source: SourceFile,
+        diagnostics: Vec<Diagnostic>,
+    },
+    /// The plan after every override is not runnable.
+    Plan(String),
+    World(String),
+    Tables(String),
+}
+
+impl std::fmt::Display for SetupProblem {
+    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SetupProblem::Protocol(message)
+            | SetupProblem::Plan(message)
+            | SetupProblem::World(message)
+            | SetupProblem::Tables(message) => write!(formatter, "{message}"),
+            SetupProblem::Override { source, diagnostics, .. } => {
+                let messages: Vec<String> = diagnostics
+                    .iter()
+                    .map(|diagnostic| format!("{} {}", diagnostic.code.as_str(), diagnostic.message))
+                    .collect();
+                write!(formatter, "override `{}`: {}", source.text, messages.join("; "))
+            }
+        }
+    }
+}
+
+/// A checked experiment, ready to run any seed.
+#[derive(Debug, Clone)]
+pub struct Experiment {
+    plan: Plan,
+    profile: Arc<RobotProfile>,
+    body: Arc<RobotBody>,
+    codec: StateCodec,
+    world: Arc<World>,
+    trials: u32,
+    steps: u32,
+    tables: Option<Arc<TablesFile>>,
+}
+
+/// How one run of an experiment differs from its defaults.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RunOptions<'a> {
+    /// Record where the robot and boxes went, and what was covered.
+    pub record_trace: bool,
+    /// Reload these tables before every trial, in place of the experiment's own table file (a
+    /// study passes the tables an earlier experiment learned with the same seed). They must
+    /// have been checked with [`Experiment::accepts_layout`].
+    pub reload_tables: Option<&'a TablesFile>,
+}
+
+/// What one run gives.
+pub struct RunOutput {
+    pub report: RunReport,
+    pub trace: Option<Trace>,
+    /// The agent as the run left it, for saving its tables.
+    pub agent: Agent,
+}
+
+impl RunOutput {
+    /// The learned tables at the end of the run, as a table file.
+    pub fn tables(&self) -> TablesFile {
+        TablesFile::from_agent(&self.agent)
+    }
+}
+
+impl Experiment {
+    /// Checks a setup: counts, every override (in order), the resulting plan, the world against
+    /// the robot's body, the table file against the plan. Every problem found is returned.
+    pub fn new(setup: ExperimentSetup) -> Result<Experiment, Vec<SetupProblem>> {
+        let mut problems = Vec::new();
+        if setup.trials == 0 || setup.steps == 0 {
+            problems.push(SetupProblem::Protocol(format!(
+                "trials and steps must each be at least 1 (found {} trials of {} steps)",
+                setup.trials, setup.steps
+            )));
+        }
+        let mut plan = setup.plan;
+        let profile = setup.profile;
+        for (index, text) in setup.overrides.iter().enumerate() {
+            if let Err((source, diagnostics)) = apply_override(&mut plan, text, Some(&profile)) {
+                problems.push(SetupProblem::Override { index, source, diagnostics });
+            }
+        }
+        if let Err(message) = check_overridden_plan(&plan) {
+            problems.push(SetupProblem::Plan(message));
+        }
+        let body = RobotBody::from_profile(&profile);
+        let codec = StateCodec::from_profile(&profile);
+        let world = match World::from_toml(setup.world.origin, setup.world.text, &body) {
+            Ok(world) => Some(world),
+            Err(error) => {
+                problems.push(SetupProblem::World(error.to_string()));
+                None
+            }
+        };
+        let tables = match setup.tables {
+            None => None,
+            Some(file) => {
+                let layout = TableLayout::of_plan(&plan, &codec);
+                match TablesFile::from_json(file.origin, file.text)
+                    .and_then(|tables| tables.check_fits(&layout, &codec, file.origin).map(|()| tables))
+                {
+                    Ok(tables) => Some(Arc::new(tables)),
+                    Err(message) => {
+                        problems.push(SetupProblem::Tables(message));
+                        None
+                    }
+                }
+            }
+        };
+        match world {
+            Some(world) if problems.is_empty() => Ok(Experiment {
+                plan,
+                profile: Arc::new(profile),
+                body: Arc::new(body),
+                codec,
+                world: Arc::new(world),
+                trials: setup.trials,
+                steps: setup.steps,
+                tables,
+            }),
+            _ => Err(problems),
+        }
+    }
+
+    /// Runs the experiment with one seed.
+    pub fn run(&self, seed: u64, options: RunOptions) -> RunOutput {
+        let tables = options.reload_tables.or(self.tables.as_deref());
+        run_trials(self, self.protocol(seed), tables, options.record_trace)
+    }
+
+    /// How this experiment's learned tables are laid out.
+    pub fn table_layout(&self) -> TableLayout {
+        TableLayout::of_plan(&self.plan, &self.codec)
+    }
+
+    /// Checks that tables laid out as `layout` (another experiment's, say) can be reloaded
+    /// into this one's runs.
+    pub fn accepts_layout(&self, layout: &TableLayout, origin: &str) -> Result<(), String> {
+        self.table_layout().check_accepts(layout, origin)
+    }
+
+    pub fn protocol(&self, seed: u64) -> Protocol {
+        Protocol { trials: self.trials, steps: self.steps, seed }
+    }
+
+    /// The plan after every override.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    pub fn profile(&self) -> &RobotProfile {
+        &self.profile
+    }
+
+    pub fn body(&self) -> &RobotBody {
+        &self.body
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    pub fn codec(&self) -> &StateCodec {
+        &self.codec
+    }
+
+    pub fn trials(&self) -> u32 {
+        self.trials
+    }
+
+    pub fn steps(&self) -> u32 {
+        self.steps
+    }
+
+    /// The table file this experiment reloads before every trial, if any.
+    pub fn tables(&self) -> Option<&TablesFile> {
+        self.tables.as_deref()
+    }
+}

@@ -1,0 +1,133 @@
+//! The trial loop: trials of N moves on one world. Each trial restarts the world (same start,
+//! heading drawn from the trial's own stream), tables carry over between trials or are reloaded
+//! before every trial (the transfer protocol of [M97]). The loop moves the simulator, asks the
+//! agent to decide and observe, and tallies the measures; it never reaches into a behavior.
+
+use crate::run::agent::Agent;
+use crate::run::experiment::{Experiment, Protocol, RunOutput};
+use crate::run::measures::{behavior_measures, robot_measures, BehaviorTally, LearningCurve, RobotTally};
+use crate::run::predicate::Moment3;
+use crate::run::report::{curve_spacing, RunReport, REPORT_FORMAT, REPORT_VERSION};
+use crate::run::tables_file::TablesFile;
+use crate::sim::coverage::CoverageGrid;
+use crate::sim::seeding::{agent_rng, trial_start_rng};
+use crate::sim::simulator::{reset, step, SimState};
+use crate::sim::trace::{Trace, TrialTrace};
+
+pub(crate) fn run_trials(
+    experiment: &Experiment,
+    protocol: Protocol,
+    tables: Option<&TablesFile>,
+    record_trace: bool,
+) -> RunOutput {
+    let (world, body, plan) = (experiment.world(), experiment.body(), experiment.plan());
+    let codec = experiment.codec();
+    let mut agent = Agent::from_plan(plan, codec.clone());
+    let mut agent_draws = agent_rng(protocol.seed);
+    let mut tallies: Vec<BehaviorTally> =
+        (0..agent.behavior_count()).map(|_| BehaviorTally::new(codec.dense_states)).collect();
+    let mut robot = RobotTally::default();
+    let mut run_coverage = CoverageGrid::new(world.width, world.height, world.coverage_cell);
+    let every = curve_spacing(protocol.trials, protocol.steps);
+    let mut curve: Vec<Vec<Option<f64>>> = vec![Vec::new(); agent.behavior_count()];
+    let behavior_names: Vec<String> = agent.behavior_names().map(str::to_string).collect();
+    let mut trace = record_trace.then(|| {
+        Trace::new(
+            &world.name,
+            &plan.architecture,
+            world.coverage_cell,
+            CoverageGrid::new(world.width, world.height, world.coverage_cell).columns(),
+        )
+    });
+    let mut state: Option<SimState> = None;
+    let mut moves = 0u64;
+    for trial in 0..protocol.trials {
+        if let Some(tables) = tables {
+            tables.load_into(&mut agent);
+        }
+        let mut sim = reset(world, body, &mut trial_start_rng(protocol.seed, trial), state.take());
+        for cell in sim.coverage.newly_covered() {
+            run_coverage.mark(*cell);
+        }
+        agent.begin_trial();
+        let mut trial_trace = trace.as_ref().map(|_| TrialTrace {
+            robot: vec![[sim.position.x, sim.position.y, sim.heading]],
+            boxes: sim.boxes.iter().map(|center| vec![[center.x, center.y]]).collect(),
+            covered_cells: sim.coverage.newly_covered().to_vec(),
+            active: Vec::new(),
+            behaviors: behavior_names.clone(),
+        });
+        let mut moment = Moment3 { before: sim.percept.bits(), action: None, now: sim.percept.bits() };
+        for index in 0..protocol.steps {
+            let decision = agent.decide(&moment, index == 0, &mut agent_draws);
+            if decision.active.is_none() {
+                robot.idle_steps += 1;
+            }
+            if decision.stalled {
+                robot.stall_moves += 1;
+            }
+            let outcome = step(world, body, &mut sim, decision.action);
+            let next = Moment3 { before: moment.now, action: Some(decision.action), now: outcome.percept.bits() };
+            let moved_forward = decision.action == plan.forward_action && !outcome.stuck;
+            let reward = agent.observe(&decision, &next, moved_forward);
+            if let Some(behavior) = decision.active {
+                tallies[behavior].record(codec.dense_key(next.before), reward);
+            }
+            robot.moves += 1;
+            robot.distance_in += f64::from(outcome.distance);
+            robot.box_touches += u64::from(outcome.new_touch);
+            if let Some((pushed, distance)) = outcome.pushed_box {
+                robot.box_pushing_steps += 1;
+                robot.box_distance_in += f64::from(distance);
+                if let Some(trial_trace) = trial_trace.as_mut() {
+                    let center = sim.boxes[pushed];
+                    trial_trace.boxes[pushed].push([center.x, center.y]);
+                }
+            }
+            for cell in sim.coverage.newly_covered() {
+                run_coverage.mark(*cell);
+            }
+            if let Some(trial_trace) = trial_trace.as_mut() {
+                trial_trace.robot.push([sim.position.x, sim.position.y, sim.heading]);
+                trial_trace.covered_cells.extend_from_slice(sim.coverage.newly_covered());
+                trial_trace.active.push(decision.active.map_or(u16::MAX, |behavior| behavior as u16));
+            }
+            moves += 1;
+            if moves % every == 0 {
+                for (points, tally) in curve.iter_mut().zip(&tallies) {
+                    points.push(tally.average_reward());
+                }
+            }
+            moment = next;
+        }
+        if let (Some(trace), Some(trial_trace)) = (trace.as_mut(), trial_trace) {
+            trace.trials.push(trial_trace);
+        }
+        state = Some(sim);
+    }
+    let entries = agent.entries_reached();
+    let behaviors = behavior_names
+        .iter()
+        .enumerate()
+        .map(|(index, name)| {
+            (name.clone(), behavior_measures(&tallies[index], robot.moves, agent.reward_range(index), entries[index]))
+        })
+        .collect();
+    let report = RunReport {
+        format: REPORT_FORMAT.into(),
+        version: REPORT_VERSION,
+        architecture: plan.architecture.clone(),
+        world: world.name.clone(),
+        robot: plan.robot.clone(),
+        protocol,
+        tables_loaded: tables.is_some(),
+        measures: robot_measures(&robot, &tallies, f64::from(run_coverage.covered_area()), entries.iter().sum()),
+        behaviors,
+        behavior_order: behavior_names.clone(),
+        learning_curve: LearningCurve {
+            every_steps: every,
+            behaviors: behavior_names.into_iter().zip(curve).collect(),
+        },
+    };
+    RunOutput { report, trace, agent }
+}

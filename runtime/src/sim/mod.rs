@@ -1,0 +1,16 @@
+//! The simulator: [`world`] reads floor maps, [`body`] a robot's geometry from its profile,
+//! [`simulator`] steps the dynamic state ([`motion`] and [`sensors`] do the geometry on the
+//! closed forms of [`geometry`], [`coverage`] the area grid, [`spatial_index`] the broad phase),
+//! [`environment`] wraps it for outside code, [`trace`] records where everything went.
+
+pub mod body;
+pub mod coverage;
+pub mod environment;
+pub mod geometry;
+pub mod motion;
+pub mod seeding;
+pub mod sensors;
+pub mod simulator;
+pub mod spatial_index;
+pub mod trace;
+pub mod world;
