@@ -5,7 +5,7 @@
 
 use crate::ast::Name;
 use crate::diagnostic::{Code, Diagnostic};
-use crate::lower::{apply_learner_setting, behavior_number};
+use crate::lower::settings::{apply_learner_setting, behavior_number};
 use crate::parse::parse_value;
 use crate::plan::{Control, Generalize, Method, Plan};
 use crate::robot::RobotProfile;

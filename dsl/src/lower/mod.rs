@@ -1,0 +1,121 @@
+//! Stage 2: syntax tree to plan. Resolves every name against the robot profile and the file's
+//! own declarations, applies learner settings, builds the wiring graph, and reports each
+//! problem it meets without stopping, so that one run lists every error of a file.
+//!
+//! One file per job, each an `impl Lowerer` block or free functions: [`names`] (the robot and
+//! the `let`s), [`settings`] (learner and behavior settings, shared with `--set`),
+//! [`behaviors`] (behaviors, rewards, policies), [`expressions`] (predicates), [`wiring`]
+//! (subsumption and FSM graphs).
+
+mod behaviors;
+mod expressions;
+mod names;
+pub(crate) mod settings;
+mod wiring;
+
+use crate::ast;
+use crate::diagnostic::Diagnostic;
+use crate::plan::*;
+use crate::robot::{ProfileLibrary, RobotProfile};
+use crate::source::Span;
+use settings::{LearnerDraft, SettingReader};
+use std::collections::HashMap;
+
+/// Where each part of a plan came from, for diagnostics found after lowering. Kept beside the
+/// plan rather than in it, so that the plan stays free of source positions.
+#[derive(Debug, Clone, Default)]
+pub struct Provenance {
+    /// The name span of each plan behavior, by index.
+    pub behavior_names: Vec<Span>,
+    /// The span of the `subsumption` or `fsm` block.
+    pub wiring: Span,
+}
+
+/// What lowering produced: the plan (even when there were errors, so that graph validation can
+/// still run on what was understood), the robot profile it resolved, and every problem.
+pub struct Lowered {
+    pub plan: Plan,
+    pub profile: Option<RobotProfile>,
+    pub provenance: Provenance,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+/// Built-in names of the language; a `let` may not take one.
+pub const BUILTIN_NAMES: &[&str] =
+    &["always", "never", "bump", "stuck", "forward", "expired", "prev", "sonar", "action"];
+
+/// Lowers a parsed architecture. Callers must not run the plan when there were errors.
+pub fn lower(architecture: &ast::Architecture, profiles: &ProfileLibrary) -> Lowered {
+    let mut lowerer = Lowerer { profile: None, lets: HashMap::new(), diagnostics: Vec::new() };
+    lowerer.resolve_robot(architecture, profiles);
+    lowerer.lower_lets(&architecture.lets);
+    let defaults = lowerer.architecture_learner(&architecture.learners);
+    let wired_as_fsm = matches!(architecture.wirings.first(), Some(ast::Wiring::Fsm { .. }));
+    let behaviors = lowerer.lower_behaviors(&architecture.behaviors, &defaults, wired_as_fsm);
+    let provenance = Provenance {
+        behavior_names: behaviors.iter().map(|(_, span)| *span).collect(),
+        wiring: architecture.wirings.first().map_or(architecture.name.span, |wiring| wiring.span()),
+    };
+    let names: Vec<&str> = behaviors.iter().map(|(behavior, _)| behavior.name.as_str()).collect();
+    let wiring = lowerer.lower_wiring(architecture, &names);
+    let profile = lowerer.profile.clone();
+    let plan = Plan {
+        format_version: PLAN_FORMAT_VERSION,
+        architecture: architecture.name.text.clone(),
+        robot: profile
+            .as_ref()
+            .map_or_else(|| architecture.robots.first().map_or(String::new(), |r| r.text.clone()), |p| p.name.clone()),
+        actions: profile.as_ref().map_or_else(Vec::new, |p| p.actions.iter().map(|a| a.name.clone()).collect()),
+        forward_action: profile.as_ref().map_or(0, |p| p.forward_action_index()),
+        state_bits: profile
+            .as_ref()
+            .map_or_else(Vec::new, |p| (0..p.state_bit_count()).map(|bit| p.bit_name(bit)).collect()),
+        behaviors: behaviors.into_iter().map(|(behavior, _)| behavior).collect(),
+        wiring,
+    };
+    Lowered { plan, profile, provenance, diagnostics: lowerer.diagnostics }
+}
+
+/// The state of one lowering: the resolved profile, the file's lets, the problems so far.
+struct Lowerer {
+    profile: Option<RobotProfile>,
+    /// Each `let` by name: its lowered predicate (`None` while in a cycle) and its name span.
+    lets: HashMap<String, (Option<Predicate>, Span)>,
+    diagnostics: Vec<Diagnostic>,
+}
+
+/// What an expression is being lowered for, which decides what it may mention.
+#[derive(Clone, Copy, PartialEq)]
+enum Context {
+    /// A reward case, an applicability test, a policy rule or a `let`.
+    Ordinary,
+    /// Inside `prev.`: the state before the latest move.
+    Previous,
+}
+
+impl Lowerer {
+    fn error(&mut self, diagnostic: Diagnostic) {
+        self.diagnostics.push(diagnostic);
+    }
+
+    /// A reader of setting values that reports into this lowering's diagnostics.
+    fn settings(&mut self) -> SettingReader<'_> {
+        let state_bits = self.profile.as_ref().map_or(crate::robot::MAX_STATE_BITS, RobotProfile::state_bit_count);
+        SettingReader::new(&mut self.diagnostics, state_bits)
+    }
+
+    fn architecture_learner(&mut self, blocks: &[ast::LearnerBlock]) -> LearnerDraft {
+        for extra in blocks.iter().skip(1) {
+            self.error(
+                Diagnostic::new(
+                    crate::diagnostic::Code::DuplicateItem,
+                    extra.span,
+                    "an architecture has one top-level `learner` block",
+                )
+                .with_label("second `learner` block")
+                .with_hint("merge the two blocks"),
+            );
+        }
+        blocks.first().map(|block| self.settings().learner_block(block)).unwrap_or_default()
+    }
+}
