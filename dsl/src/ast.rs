@@ -4,13 +4,13 @@ use crate::source::Span;
 
 /// A name as written, with where it was written.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Name {
+pub(crate) struct Name {
     pub text: String,
     pub span: Span,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Architecture {
+pub(crate) struct Architecture {
     pub name: Name,
     pub robots: Vec<Name>,
     pub lets: Vec<Let>,
@@ -20,32 +20,32 @@ pub struct Architecture {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Let {
+pub(crate) struct Let {
     pub name: Name,
     pub value: Expr,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct LearnerBlock {
+pub(crate) struct LearnerBlock {
     pub span: Span,
     pub settings: Vec<Setting>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Setting {
+pub(crate) struct Setting {
     pub name: Name,
     pub value: Value,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum Value {
+pub(crate) enum Value {
     Number { value: f64, text: String, span: Span },
     Word(Name),
     Call { function: Name, arguments: Vec<Argument>, span: Span },
 }
 
 impl Value {
-    pub fn span(&self) -> Span {
+    pub(crate) fn span(&self) -> Span {
         match self {
             Value::Number { span, .. } | Value::Call { span, .. } => *span,
             Value::Word(name) => name.span,
@@ -54,19 +54,19 @@ impl Value {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Argument {
+pub(crate) struct Argument {
     pub name: Option<Name>,
     pub value: Value,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Behavior {
+pub(crate) struct Behavior {
     pub name: Name,
     pub items: Vec<BehaviorItem>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum BehaviorItem {
+pub(crate) enum BehaviorItem {
     Applicable { span: Span, condition: Expr },
     History { span: Span, value: Number },
     StallLimit { span: Span, value: Number },
@@ -77,21 +77,21 @@ pub enum BehaviorItem {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Number {
+pub(crate) struct Number {
     pub value: f64,
     pub text: String,
     pub span: Span,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct RewardCase {
+pub(crate) struct RewardCase {
     pub span: Span,
     pub reward: Number,
     pub condition: Condition,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct PolicyRule {
+pub(crate) struct PolicyRule {
     pub span: Span,
     pub action: Name,
     pub condition: Condition,
@@ -99,19 +99,19 @@ pub struct PolicyRule {
 
 /// `if EXPR` or `otherwise`.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Condition {
+pub(crate) enum Condition {
     If(Expr),
     Otherwise(Span),
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum Wiring {
+pub(crate) enum Wiring {
     Subsumption { span: Span, chains: Vec<Vec<Name>> },
     Fsm { span: Span, starts: Vec<Name>, blocks: Vec<FromBlock> },
 }
 
 impl Wiring {
-    pub fn span(&self) -> Span {
+    pub(crate) fn span(&self) -> Span {
         match self {
             Wiring::Subsumption { span, .. } | Wiring::Fsm { span, .. } => *span,
         }
@@ -119,27 +119,27 @@ impl Wiring {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct FromBlock {
+pub(crate) struct FromBlock {
     /// The state the rules apply in; `any` means every state.
     pub state: Name,
     pub rules: Vec<Rule>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Rule {
+pub(crate) struct Rule {
     pub span: Span,
     pub guard: Expr,
     pub target: Name,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Reducer {
+pub(crate) enum Reducer {
     Any,
     All,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum Expr {
+pub(crate) enum Expr {
     /// A dotted name: `bump`, `front_near`, `prev.stuck`, `sonar.front.near`, `expired`.
     Path {
         segments: Vec<Name>,
@@ -169,7 +169,7 @@ pub enum Expr {
 }
 
 impl Expr {
-    pub fn span(&self) -> Span {
+    pub(crate) fn span(&self) -> Span {
         match self {
             Expr::Path { span, .. }
             | Expr::Reduce { span, .. }

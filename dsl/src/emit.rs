@@ -208,7 +208,7 @@ fn generalize_text(generalize: &Generalize) -> String {
 }
 
 /// A predicate in the language's own notation, with bits named by the robot profile.
-pub fn predicate_text(plan: &Plan, predicate: &Predicate) -> String {
+pub(crate) fn predicate_text(plan: &Plan, predicate: &Predicate) -> String {
     match predicate {
         Predicate::Const(true) => "always".into(),
         Predicate::Const(false) => "never".into(),

@@ -13,11 +13,11 @@ struct ArchitectureParser;
 
 /// The deepest parenthesis nesting accepted. Deeper input is refused before pest sees it, so
 /// that no input can exhaust the stack of the recursive-descent parser or of lowering.
-pub const MAX_NESTING: usize = 64;
+pub(crate) const MAX_NESTING: usize = 64;
 
 /// Parses one architecture file. On failure the single syntax error is returned; pest stops at
 /// the first one, and later stages gather every other kind of error.
-pub fn parse(text: &str) -> Result<Architecture, Diagnostic> {
+pub(crate) fn parse(text: &str) -> Result<Architecture, Diagnostic> {
     if let Some(diagnostic) = check_not_empty(text).or_else(|| check_nesting(text)) {
         return Err(diagnostic);
     }
@@ -365,7 +365,7 @@ fn build_expr(pair: Pair<Rule>) -> Expr {
 }
 
 /// Parses a lone setting value such as `0.3`, `sparse` or `hamming(2)`.
-pub fn parse_value(text: &str) -> Result<Value, Diagnostic> {
+pub(crate) fn parse_value(text: &str) -> Result<Value, Diagnostic> {
     if let Some(diagnostic) = check_nesting(text) {
         return Err(diagnostic);
     }

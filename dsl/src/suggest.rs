@@ -2,7 +2,7 @@
 
 /// The candidate closest to `name` by edit distance, if it is close enough to be a likely typo:
 /// at most two edits, and fewer than half the characters of the longer name.
-pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+pub(crate) fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     candidates
         .into_iter()
         .filter(|candidate| *candidate != name)

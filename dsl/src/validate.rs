@@ -7,7 +7,7 @@ use crate::plan::*;
 use petgraph::visit::{Bfs, Walker};
 use std::collections::BTreeSet;
 
-pub fn validate(plan: &Plan, provenance: &Provenance) -> Vec<Diagnostic> {
+pub(crate) fn validate(plan: &Plan, provenance: &Provenance) -> Vec<Diagnostic> {
     let mut diagnostics = Vec::new();
     let wired = wired_behaviors(&plan.wiring);
     for (index, behavior) in plan.behaviors.iter().enumerate() {

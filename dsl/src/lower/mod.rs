@@ -24,28 +24,28 @@ use std::collections::HashMap;
 /// Where each part of a plan came from, for diagnostics found after lowering. Kept beside the
 /// plan rather than in it, so that the plan stays free of source positions.
 #[derive(Debug, Clone, Default)]
-pub struct Provenance {
+pub(crate) struct Provenance {
     /// The name span of each plan behavior, by index.
-    pub behavior_names: Vec<Span>,
+    pub(crate) behavior_names: Vec<Span>,
     /// The span of the `subsumption` or `fsm` block.
-    pub wiring: Span,
+    pub(crate) wiring: Span,
 }
 
 /// What lowering produced: the plan (even when there were errors, so that graph validation can
 /// still run on what was understood), the robot profile it resolved, and every problem.
-pub struct Lowered {
-    pub plan: Plan,
-    pub profile: Option<RobotProfile>,
-    pub provenance: Provenance,
-    pub diagnostics: Vec<Diagnostic>,
+pub(crate) struct Lowered {
+    pub(crate) plan: Plan,
+    pub(crate) profile: Option<RobotProfile>,
+    pub(crate) provenance: Provenance,
+    pub(crate) diagnostics: Vec<Diagnostic>,
 }
 
 /// Built-in names of the language; a `let` may not take one.
-pub const BUILTIN_NAMES: &[&str] =
+pub(crate) const BUILTIN_NAMES: &[&str] =
     &["always", "never", "bump", "stuck", "forward", "expired", "prev", "sonar", "action"];
 
 /// Lowers a parsed architecture. Callers must not run the plan when there were errors.
-pub fn lower(architecture: &ast::Architecture, profiles: &ProfileLibrary) -> Lowered {
+pub(crate) fn lower(architecture: &ast::Architecture, profiles: &ProfileLibrary) -> Lowered {
     let mut lowerer = Lowerer { profile: None, lets: HashMap::new(), diagnostics: Vec::new() };
     lowerer.resolve_robot(architecture, profiles);
     lowerer.lower_lets(&architecture.lets);

@@ -104,7 +104,7 @@ pub(crate) fn resolve_learner(
 
 /// Applies one learner setting (as `--set` gives it) to resolved settings. Spans are those of
 /// `field` and `value` in the text the caller will render diagnostics against.
-pub fn apply_learner_setting(
+pub(crate) fn apply_learner_setting(
     settings: &mut LearnerSettings,
     field: &Name,
     value: &Value,
@@ -120,7 +120,7 @@ pub fn apply_learner_setting(
 }
 
 /// Checks a whole number setting of a behavior (`history`, `stall_limit`) as the file would.
-pub fn behavior_number(value: &Value, what: &str, min: u32) -> Result<u32, Vec<Diagnostic>> {
+pub(crate) fn behavior_number(value: &Value, what: &str, min: u32) -> Result<u32, Vec<Diagnostic>> {
     let mut diagnostics = Vec::new();
     let number = SettingReader::new(&mut diagnostics, crate::robot::MAX_STATE_BITS).whole(value, what, min, 1_000_000);
     number.ok_or(diagnostics)

@@ -7,30 +7,30 @@ use crate::learn::table::{Row, MAX_ACTIONS};
 /// probabilities with a Q value. Probabilities stay within `[FLOOR, 1 - FLOOR]` so that no
 /// cluster gives any state probability zero.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Clustering {
+pub(crate) struct Clustering {
     bits: usize,
     epsilon: f32,
     delta: f32,
     rho: f32,
-    pub clusters: Vec<Vec<Cluster>>,
+    pub(crate) clusters: Vec<Vec<Cluster>>,
     /// Clusters ever made, merged or not.
-    pub created: usize,
+    pub(crate) created: usize,
 }
 
 #[derive(Debug, Clone, PartialEq)]
-pub struct Cluster {
-    pub probabilities: Vec<f32>,
-    pub value: f32,
-    pub count: f32,
+pub(crate) struct Cluster {
+    pub(crate) probabilities: Vec<f32>,
+    pub(crate) value: f32,
+    pub(crate) count: f32,
 }
 
 /// chosen: bit probabilities never reach 0 or 1, so a single unusual bit lowers a state's
 /// membership by a factor of 19 rather than to zero.
-pub const FLOOR: f32 = 0.05;
+pub(crate) const FLOOR: f32 = 0.05;
 
 /// chosen: at most this many clusters per action; past it, a state that matches none is merged
 /// into its most probable cluster instead, which bounds memory and time per step.
-pub const MAX_CLUSTERS: usize = 256;
+pub(crate) const MAX_CLUSTERS: usize = 256;
 
 impl Clustering {
     pub fn new(bits: usize, actions: usize, epsilon: f32, delta: f32, rho: f32) -> Clustering {
@@ -38,7 +38,7 @@ impl Clustering {
     }
 
     /// P(state in cluster): the product of p or 1 - p over the bits.
-    pub fn membership(&self, cluster: &Cluster, state: u32) -> f32 {
+    pub(crate) fn membership(&self, cluster: &Cluster, state: u32) -> f32 {
         (0..self.bits).fold(1.0, |product, bit| {
             let p = cluster.probabilities[bit];
             product * if state & (1 << bit) != 0 { p } else { 1.0 - p }
@@ -46,7 +46,7 @@ impl Clustering {
     }
 
     /// Q(state, a) = sum of P(s in c) Q(c) over a's clusters, over the sum of P(s in c).
-    pub fn value(&self, state: u32, action: usize) -> f32 {
+    pub(crate) fn value(&self, state: u32, action: usize) -> f32 {
         let (mut weighted, mut total) = (0.0f32, 0.0f32);
         for cluster in &self.clusters[action] {
             let membership = self.membership(cluster, state);
@@ -60,7 +60,7 @@ impl Clustering {
         }
     }
 
-    pub fn values(&self, state: u32) -> Row {
+    pub(crate) fn values(&self, state: u32) -> Row {
         let mut row = [0.0; MAX_ACTIONS];
         for (action, slot) in row.iter_mut().enumerate().take(self.clusters.len()) {
             *slot = self.value(state, action);
@@ -72,7 +72,7 @@ impl Clustering {
     /// probable cluster that it matches (P > epsilon and estimates within delta), or starts a
     /// new cluster; the changed cluster then absorbs any cluster within rho whose value is
     /// within delta.
-    pub fn learn(&mut self, state: u32, action: usize, target: f32, beta: f32) {
+    pub(crate) fn learn(&mut self, state: u32, action: usize, target: f32, beta: f32) {
         let estimate = self.value(state, action);
         let updated = estimate + beta * (target - estimate);
         let mut best: Option<(usize, f32)> = None;

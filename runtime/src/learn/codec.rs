@@ -7,13 +7,13 @@ use subsume_dsl::robot::{BitClass, RobotProfile};
 /// enumerates Hamming neighbours among reachable states.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateCodec {
-    pub state_bits: usize,
+    pub(crate) state_bits: usize,
     units: usize,
     bins: usize,
     /// `radix^unit * 4`: the key weight of each unit's reading.
     unit_weight: Vec<u32>,
     flag_shift: usize,
-    pub dense_states: usize,
+    pub(crate) dense_states: usize,
     /// Each unit's bin bits to its digit (0 none, 1 + bin), `u8::MAX` when more than one bin is
     /// on: a table lookup instead of counting bits, since this runs many times per step.
     digit_of_reading: Vec<u8>,
@@ -64,7 +64,7 @@ impl StateCodec {
     }
 
     /// The dense key of a reachable state; `None` for a state no sensor can produce.
-    pub fn dense_key(&self, state: u32) -> Option<u32> {
+    pub(crate) fn dense_key(&self, state: u32) -> Option<u32> {
         if state >> self.state_bits != 0 {
             return None;
         }
@@ -77,7 +77,7 @@ impl StateCodec {
 
     /// Calls `visit(state, key)` for every reachable state other than `state` whose bit vector
     /// differs from it in at most `radius` bits.
-    pub fn for_each_hamming_neighbour(&self, state: u32, radius: u32, visit: &mut impl FnMut(u32, u32)) {
+    pub(crate) fn for_each_hamming_neighbour(&self, state: u32, radius: u32, visit: &mut impl FnMut(u32, u32)) {
         if radius == 0 {
             return;
         }
@@ -132,20 +132,20 @@ impl StateCodec {
     }
 
     /// The [MC91] reduced code of a raw state: bit i is on when any raw bit of reduced bit i is.
-    pub fn reduced_code(&self, state: u32) -> u32 {
+    pub(crate) fn reduced_code(&self, state: u32) -> u32 {
         self.reduced
             .iter()
             .enumerate()
             .fold(0, |code, (index, (mask, _))| code | (u32::from(state & mask != 0) << index))
     }
 
-    pub fn reduced_bit_count(&self) -> usize {
+    pub(crate) fn reduced_bit_count(&self) -> usize {
         self.reduced.len()
     }
 
     /// For each reduced code, the other codes within weighted distance `radius`, with weights
     /// per class ([MC91]: BUMP and STUCK 5, NEAR 2, other 1).
-    pub fn weighted_neighbours(&self, radius: u32, weights: [u32; 4]) -> Vec<Vec<u32>> {
+    pub(crate) fn weighted_neighbours(&self, radius: u32, weights: [u32; 4]) -> Vec<Vec<u32>> {
         let count = 1u32 << self.reduced.len();
         let weight = |index: usize| match self.reduced[index].1 {
             BitClass::Bump => weights[0],

@@ -11,11 +11,11 @@ use subsume_dsl::plan::{Generalize, LearnerSettings, Method, Spread, TableStorag
 
 /// One move of a behavior: state, action, reward, next state (raw percept bits).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Transition {
-    pub state: u32,
-    pub action: usize,
-    pub reward: f32,
-    pub next: u32,
+pub(crate) struct Transition {
+    pub(crate) state: u32,
+    pub(crate) action: usize,
+    pub(crate) reward: f32,
+    pub(crate) next: u32,
 }
 
 /// What a learner's keys mean, so that learned values are only ever loaded into a learner that
@@ -45,7 +45,7 @@ impl TableEncoding {
     }
 
     /// How many keys a table of this encoding has (`None` for clusters).
-    pub fn keys(self, codec: &StateCodec) -> Option<u64> {
+    pub(crate) fn keys(self, codec: &StateCodec) -> Option<u64> {
         match self {
             TableEncoding::DenseStates => Some(codec.dense_states as u64),
             TableEncoding::Reduced { bits } => Some(1u64 << bits.min(63)),
@@ -91,13 +91,13 @@ impl TryFrom<String> for TableEncoding {
 
 /// A learner's values, as table files keep them: the non-zero rows of a table, or the clusters.
 #[derive(Debug, Clone, PartialEq)]
-pub enum LearnedValues {
+pub(crate) enum LearnedValues {
     Rows(Vec<(u32, Vec<f32>)>),
     Clusters(Vec<Vec<Cluster>>),
 }
 
 #[derive(Debug, Clone)]
-pub struct Learner {
+pub(crate) struct Learner {
     pub(crate) settings: LearnerSettings,
     actions: usize,
     encoding: TableEncoding,
@@ -160,12 +160,12 @@ impl Learner {
         Learner { settings: settings.clone(), actions, encoding, model, recent: RecentMoves::default(), updated }
     }
 
-    pub fn encoding(&self) -> TableEncoding {
+    pub(crate) fn encoding(&self) -> TableEncoding {
         self.encoding
     }
 
     /// The learned values, for a table file.
-    pub fn export(&self) -> LearnedValues {
+    pub(crate) fn export(&self) -> LearnedValues {
         match &self.model {
             Model::Table { table, .. } => LearnedValues::Rows(table.nonzero_rows()),
             Model::Clusters(clustering) => LearnedValues::Clusters(clustering.clusters.clone()),
@@ -175,7 +175,7 @@ impl Learner {
     /// Replaces the learned values with these (checked against this learner's encoding by the
     /// caller). Rows loaded count as updated in their own right, so `spread = existing` may
     /// reach them; clusters are replaced per action listed.
-    pub fn import(&mut self, values: &LearnedValues) {
+    pub(crate) fn import(&mut self, values: &LearnedValues) {
         match (&mut self.model, values) {
             (Model::Table { table, .. }, LearnedValues::Rows(rows)) => {
                 table.zero();
@@ -202,7 +202,7 @@ impl Learner {
     }
 
     /// Q(state, a) for every action.
-    pub fn values(&self, codec: &StateCodec, state: u32) -> Row {
+    pub(crate) fn values(&self, codec: &StateCodec, state: u32) -> Row {
         match &self.model {
             Model::Table { table, keying } => match key_of(codec, keying, state) {
                 Some(key) => table.row(key),
@@ -213,7 +213,7 @@ impl Learner {
     }
 
     /// The greedy action; `forward` when the row is all zero (never seen), as in [M97].
-    pub fn greedy(&self, codec: &StateCodec, state: u32, forward: usize) -> usize {
+    pub(crate) fn greedy(&self, codec: &StateCodec, state: u32, forward: usize) -> usize {
         let row = self.values(codec, state);
         let row = &row[..self.actions];
         if row.iter().all(|value| *value == 0.0) {
@@ -231,7 +231,7 @@ impl Learner {
     /// Learns from one move: the one-step update with structural spread, then percolation of
     /// the new values back over the behavior's previous `backup` moves (each replayed as a plain
     /// one-step update, newest first, so a reward reaches `backup` moves into the past).
-    pub fn learn(&mut self, codec: &StateCodec, transition: Transition) {
+    pub(crate) fn learn(&mut self, codec: &StateCodec, transition: Transition) {
         let (beta, gamma) = (self.settings.beta as f32, self.settings.gamma as f32);
         // Table keys are computed once per move and kept with it for the percolation replays.
         let keyed = match &self.model {
@@ -254,7 +254,7 @@ impl Learner {
     }
 
     /// Forgets the recent moves, so that percolation never crosses a trial boundary.
-    pub fn end_trial(&mut self) {
+    pub(crate) fn end_trial(&mut self) {
         self.recent.len = 0;
     }
 
@@ -308,7 +308,7 @@ impl Learner {
     }
 
     /// Table entries (or clusters) changed by learning: the "entries reached" measure.
-    pub fn entries_changed(&self) -> usize {
+    pub(crate) fn entries_changed(&self) -> usize {
         match &self.model {
             Model::Table { table, .. } => table.entries_changed(),
             Model::Clusters(clusters) => clusters.created,

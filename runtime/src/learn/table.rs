@@ -4,12 +4,12 @@
 use std::collections::BTreeMap;
 
 /// The most actions a robot may have; rows are fixed-size so that no write allocates (dense).
-pub const MAX_ACTIONS: usize = 8;
+pub(crate) const MAX_ACTIONS: usize = 8;
 
-pub type Row = [f32; MAX_ACTIONS];
+pub(crate) type Row = [f32; MAX_ACTIONS];
 
 #[derive(Debug, Clone, PartialEq)]
-pub enum QTable {
+pub(crate) enum QTable {
     /// One row per key, allocated up front: `keys * actions` values.
     Dense { actions: usize, values: Vec<f32>, changed: Vec<u64> },
     /// A row only once written, like [M97]'s B+ tree; reads of other keys give zero.
@@ -17,21 +17,21 @@ pub enum QTable {
 }
 
 impl QTable {
-    pub fn dense(keys: usize, actions: usize) -> QTable {
+    pub(crate) fn dense(keys: usize, actions: usize) -> QTable {
         QTable::Dense { actions, values: vec![0.0; keys * actions], changed: vec![0; (keys * actions).div_ceil(64)] }
     }
 
-    pub fn sparse(actions: usize) -> QTable {
+    pub(crate) fn sparse(actions: usize) -> QTable {
         QTable::Sparse { actions, rows: BTreeMap::new() }
     }
 
-    pub fn actions(&self) -> usize {
+    pub(crate) fn actions(&self) -> usize {
         match self {
             QTable::Dense { actions, .. } | QTable::Sparse { actions, .. } => *actions,
         }
     }
 
-    pub fn row(&self, key: u32) -> Row {
+    pub(crate) fn row(&self, key: u32) -> Row {
         let mut row = [0.0; MAX_ACTIONS];
         match self {
             QTable::Dense { actions, values, .. } => {
@@ -49,12 +49,8 @@ impl QTable {
         row
     }
 
-    pub fn get(&self, key: u32, action: usize) -> f32 {
-        self.row(key)[action]
-    }
-
     /// Moves Q(key, action) a fraction `rate` of the way to `target`, and records a change.
-    pub fn nudge(&mut self, key: u32, action: usize, target: f32, rate: f32) {
+    pub(crate) fn nudge(&mut self, key: u32, action: usize, target: f32, rate: f32) {
         match self {
             QTable::Dense { actions, values, changed } => {
                 let index = key as usize * *actions + action;
@@ -94,22 +90,15 @@ impl QTable {
     }
 
     /// Entries learning has changed since the table was made or last had its marks cleared.
-    pub fn entries_changed(&self) -> usize {
+    pub(crate) fn entries_changed(&self) -> usize {
         match self {
             QTable::Dense { changed, .. } => changed.iter().map(|word| word.count_ones() as usize).sum(),
             QTable::Sparse { rows, .. } => rows.values().map(|(_, marks)| marks.count_ones() as usize).sum(),
         }
     }
 
-    pub fn clear_change_marks(&mut self) {
-        match self {
-            QTable::Dense { changed, .. } => changed.iter_mut().for_each(|word| *word = 0),
-            QTable::Sparse { rows, .. } => rows.values_mut().for_each(|(_, marks)| *marks = 0),
-        }
-    }
-
     /// Every row with a non-zero value, in key order: what a table file stores.
-    pub fn nonzero_rows(&self) -> Vec<(u32, Vec<f32>)> {
+    pub(crate) fn nonzero_rows(&self) -> Vec<(u32, Vec<f32>)> {
         let actions = self.actions();
         match self {
             QTable::Dense { values, .. } => values
@@ -128,7 +117,7 @@ impl QTable {
 
     /// Every value back to zero, keeping the change marks (for reloading tables before a
     /// trial: what learning changed in earlier trials still counts as reached).
-    pub fn zero(&mut self) {
+    pub(crate) fn zero(&mut self) {
         match self {
             QTable::Dense { values, .. } => values.iter_mut().for_each(|value| *value = 0.0),
             QTable::Sparse { rows, .. } => rows.values_mut().for_each(|(row, _)| *row = [0.0; MAX_ACTIONS]),

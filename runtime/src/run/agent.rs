@@ -4,7 +4,7 @@
 //! never reaches into a behavior.
 
 use crate::learn::codec::StateCodec;
-use crate::learn::learner::{Learner, TableEncoding, Transition};
+use crate::learn::learner::{Learner, Transition};
 use crate::run::arbitration::Arbiter;
 use crate::run::predicate::{Compiled, Moment3};
 use rand::Rng;
@@ -45,16 +45,16 @@ enum Controller {
 
 /// What the agent chose for one move.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Decision {
+pub(crate) struct Decision {
     /// The behavior in control; `None` when no behavior wanted control (the robot goes forward).
-    pub active: Option<usize>,
-    pub action: usize,
+    pub(crate) active: Option<usize>,
+    pub(crate) action: usize,
     /// The behavior's stall limit was reached, so this is a random move instead of its own.
-    pub stalled: bool,
+    pub(crate) stalled: bool,
 }
 
 impl Agent {
-    pub fn from_plan(plan: &Plan, codec: StateCodec) -> Agent {
+    pub(crate) fn from_plan(plan: &Plan, codec: StateCodec) -> Agent {
         let actions = plan.actions.len();
         let behaviors = plan
             .behaviors
@@ -100,7 +100,7 @@ impl Agent {
 
     /// Starts a trial: the arbiter returns to its start, and percolation never crosses a trial
     /// boundary. Learned values carry over.
-    pub fn begin_trial(&mut self) {
+    pub(crate) fn begin_trial(&mut self) {
         self.arbiter.reset();
         self.without_forward = 0;
         for behavior in &mut self.behaviors {
@@ -112,7 +112,7 @@ impl Agent {
 
     /// Picks the behavior in control for the latest transition and its action, drawing from
     /// `rng` for exploration, random policies and stall moves (in that order).
-    pub fn decide<R: Rng>(&mut self, moment: &Moment3, first_of_trial: bool, rng: &mut R) -> Decision {
+    pub(crate) fn decide<R: Rng>(&mut self, moment: &Moment3, first_of_trial: bool, rng: &mut R) -> Decision {
         let active = self.arbiter.choose(moment, first_of_trial);
         let Some(behavior) = active else {
             return Decision { active, action: self.forward, stalled: false };
@@ -132,7 +132,7 @@ impl Agent {
     /// Takes in what the move did: `next` is the transition it made, `moved_forward` whether it
     /// was an unobstructed forward move. The behavior in control gets its reward (returned, for
     /// the measures) and, if it learns, learns from it.
-    pub fn observe(&mut self, decision: &Decision, next: &Moment3, moved_forward: bool) -> Option<f32> {
+    pub(crate) fn observe(&mut self, decision: &Decision, next: &Moment3, moved_forward: bool) -> Option<f32> {
         if moved_forward {
             self.without_forward = 0;
         } else {
@@ -165,11 +165,7 @@ impl Agent {
         }
     }
 
-    pub fn codec(&self) -> &StateCodec {
-        &self.codec
-    }
-
-    pub fn behavior_names(&self) -> impl Iterator<Item = &str> {
+    pub(crate) fn behavior_names(&self) -> impl Iterator<Item = &str> {
         self.behaviors.iter().map(|behavior| behavior.name.as_str())
     }
 
@@ -197,7 +193,7 @@ impl Agent {
     }
 
     /// The behaviors that learn, in plan order, with their learners: what a table file holds.
-    pub fn learners(&self) -> impl Iterator<Item = (&str, &Learner)> {
+    pub(crate) fn learners(&self) -> impl Iterator<Item = (&str, &Learner)> {
         self.behaviors.iter().filter_map(|behavior| match &behavior.controller {
             Controller::Learned(learner) => Some((behavior.name.as_str(), learner.as_ref())),
             _ => None,
@@ -209,10 +205,5 @@ impl Agent {
             Controller::Learned(learner) => Some((behavior.name.as_str(), learner.as_mut())),
             _ => None,
         })
-    }
-
-    /// The encodings of the learning behaviors, in plan order.
-    pub fn table_encodings(&self) -> Vec<(String, TableEncoding)> {
-        self.learners().map(|(name, learner)| (name.to_string(), learner.encoding())).collect()
     }
 }

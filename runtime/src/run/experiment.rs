@@ -200,7 +200,7 @@ impl Experiment {
         self.table_layout().check_accepts(layout, origin)
     }
 
-    pub fn protocol(&self, seed: u64) -> Protocol {
+    pub(crate) fn protocol(&self, seed: u64) -> Protocol {
         Protocol { trials: self.trials, steps: self.steps, seed }
     }
 
@@ -221,7 +221,7 @@ impl Experiment {
         &self.world
     }
 
-    pub fn codec(&self) -> &StateCodec {
+    pub(crate) fn codec(&self) -> &StateCodec {
         &self.codec
     }
 

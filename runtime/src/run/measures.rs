@@ -12,14 +12,14 @@ const SQUARE_FOOT: f64 = 144.0;
 
 /// Running tallies of one behavior.
 #[derive(Debug, Clone)]
-pub struct BehaviorTally {
-    pub steps: u64,
-    pub reward_sum: f64,
-    pub zero_rewards: u64,
-    pub rewarded_steps: u64,
+pub(crate) struct BehaviorTally {
+    pub(crate) steps: u64,
+    pub(crate) reward_sum: f64,
+    pub(crate) zero_rewards: u64,
+    pub(crate) rewarded_steps: u64,
     /// Distinct sensor states seen while in control, as a bitset over dense keys.
     states: Vec<u64>,
-    pub states_reached: u64,
+    pub(crate) states_reached: u64,
 }
 
 impl BehaviorTally {
@@ -34,7 +34,7 @@ impl BehaviorTally {
         }
     }
 
-    pub fn record(&mut self, dense_key: Option<u32>, reward: Option<f32>) {
+    pub(crate) fn record(&mut self, dense_key: Option<u32>, reward: Option<f32>) {
         self.steps += 1;
         if let Some(reward) = reward {
             self.rewarded_steps += 1;
@@ -54,21 +54,21 @@ impl BehaviorTally {
         }
     }
 
-    pub fn average_reward(&self) -> Option<f64> {
+    pub(crate) fn average_reward(&self) -> Option<f64> {
         (self.rewarded_steps > 0).then(|| self.reward_sum / self.rewarded_steps as f64)
     }
 }
 
 /// Running tallies of the whole robot.
 #[derive(Debug, Clone, Default)]
-pub struct RobotTally {
-    pub moves: u64,
-    pub distance_in: f64,
-    pub box_touches: u64,
-    pub box_distance_in: f64,
-    pub box_pushing_steps: u64,
-    pub stall_moves: u64,
-    pub idle_steps: u64,
+pub(crate) struct RobotTally {
+    pub(crate) moves: u64,
+    pub(crate) distance_in: f64,
+    pub(crate) box_touches: u64,
+    pub(crate) box_distance_in: f64,
+    pub(crate) box_pushing_steps: u64,
+    pub(crate) stall_moves: u64,
+    pub(crate) idle_steps: u64,
 }
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -108,7 +108,7 @@ pub struct LearningCurve {
     pub behaviors: BTreeMap<String, Vec<Option<f64>>>,
 }
 
-pub fn robot_measures(
+pub(crate) fn robot_measures(
     tally: &RobotTally,
     behaviors: &[BehaviorTally],
     area_sq_in: f64,
@@ -132,7 +132,7 @@ pub fn robot_measures(
     }
 }
 
-pub fn behavior_measures(
+pub(crate) fn behavior_measures(
     tally: &BehaviorTally,
     total_moves: u64,
     reward_range: Option<(f32, f32)>,

@@ -30,7 +30,7 @@ pub enum Compiled {
 }
 
 impl Compiled {
-    pub fn from_plan(predicate: &Predicate) -> Compiled {
+    pub(crate) fn from_plan(predicate: &Predicate) -> Compiled {
         match predicate {
             Predicate::Const(value) => Compiled::Const(*value),
             Predicate::Sensor { test, moment, bits } => {
@@ -50,7 +50,7 @@ impl Compiled {
         }
     }
 
-    pub fn holds(&self, moment: &Moment3) -> bool {
+    pub(crate) fn holds(&self, moment: &Moment3) -> bool {
         match self {
             Compiled::Const(value) => *value,
             Compiled::AnyOn { mask, before } => (if *before { moment.before } else { moment.now }) & mask != 0,

@@ -6,8 +6,8 @@ use crate::run::measures::{BehaviorMeasures, LearningCurve, RobotMeasures};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-pub const REPORT_FORMAT: &str = "subsume-run";
-pub const REPORT_VERSION: u32 = 1;
+pub(crate) const REPORT_FORMAT: &str = "subsume-run";
+pub(crate) const REPORT_VERSION: u32 = 1;
 
 /// How many points the learning curve has (at most; fewer for very short runs).
 const CURVE_POINTS: u64 = 100;
@@ -70,12 +70,12 @@ impl RunReport {
     }
 
     /// The robot's measure names, sorted.
-    pub fn robot_measure_names() -> Vec<String> {
+    pub(crate) fn robot_measure_names() -> Vec<String> {
         fields_of(&RobotMeasures::default()).into_iter().map(|(name, _)| name).collect()
     }
 
     /// A behavior's measure names, sorted.
-    pub fn behavior_measure_names() -> Vec<String> {
+    pub(crate) fn behavior_measure_names() -> Vec<String> {
         fields_of(&BehaviorMeasures::default()).into_iter().map(|(name, _)| name).collect()
     }
 

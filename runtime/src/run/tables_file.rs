@@ -8,8 +8,8 @@ use crate::run::agent::Agent;
 use serde::{Deserialize, Serialize};
 use subsume_dsl::plan::{Control, Plan};
 
-pub const TABLES_FORMAT: &str = "subsume-tables";
-pub const TABLES_VERSION: u32 = 1;
+pub(crate) const TABLES_FORMAT: &str = "subsume-tables";
+pub(crate) const TABLES_VERSION: u32 = 1;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -51,15 +51,15 @@ pub struct ClusterRecord {
 /// a plan without building any learner, and from a table file without loading it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TableLayout {
-    pub architecture: String,
-    pub robot: String,
-    pub state_bits: Vec<String>,
-    pub actions: usize,
-    pub behaviors: Vec<(String, TableEncoding)>,
+    pub(crate) architecture: String,
+    pub(crate) robot: String,
+    pub(crate) state_bits: Vec<String>,
+    pub(crate) actions: usize,
+    pub(crate) behaviors: Vec<(String, TableEncoding)>,
 }
 
 impl TableLayout {
-    pub fn of_plan(plan: &Plan, codec: &StateCodec) -> TableLayout {
+    pub(crate) fn of_plan(plan: &Plan, codec: &StateCodec) -> TableLayout {
         let behaviors = plan
             .behaviors
             .iter()
@@ -82,7 +82,7 @@ impl TableLayout {
     /// Checks that tables laid out as `tables` can be loaded into a run laid out as `self`:
     /// the same robot encoding, the same learning behaviors in the same order, each with the
     /// same kind of table and as many actions. Learner rates may differ.
-    pub fn check_accepts(&self, tables: &TableLayout, origin: &str) -> Result<(), String> {
+    pub(crate) fn check_accepts(&self, tables: &TableLayout, origin: &str) -> Result<(), String> {
         if tables.robot != self.robot || tables.state_bits != self.state_bits {
             return Err(format!(
                 "{origin}: these tables are for robot `{}` with another state encoding; the architecture uses `{}`",
@@ -109,7 +109,7 @@ impl TableLayout {
 
 impl TablesFile {
     /// The tables of every learning behavior of an agent.
-    pub fn from_agent(agent: &Agent) -> TablesFile {
+    pub(crate) fn from_agent(agent: &Agent) -> TablesFile {
         let actions = agent.action_count();
         let behaviors = agent
             .learners()
@@ -169,7 +169,7 @@ impl TablesFile {
     }
 
     /// How these tables are laid out, to compare with a run's [`TableLayout`].
-    pub fn layout(&self) -> TableLayout {
+    pub(crate) fn layout(&self) -> TableLayout {
         TableLayout {
             architecture: self.architecture.clone(),
             robot: self.robot.clone(),
@@ -181,7 +181,7 @@ impl TablesFile {
 
     /// Checks that these tables fit a run laid out as `layout`, and that every row and cluster
     /// is well formed for it.
-    pub fn check_fits(&self, layout: &TableLayout, codec: &StateCodec, origin: &str) -> Result<(), String> {
+    pub(crate) fn check_fits(&self, layout: &TableLayout, codec: &StateCodec, origin: &str) -> Result<(), String> {
         layout.check_accepts(&self.layout(), origin)?;
         for behavior in &self.behaviors {
             if behavior.actions != layout.actions {
@@ -211,7 +211,7 @@ impl TablesFile {
     }
 
     /// Replaces the agent's tables with these (already checked with `check_fits`).
-    pub fn load_into(&self, agent: &mut Agent) {
+    pub(crate) fn load_into(&self, agent: &mut Agent) {
         for ((_, learner), tables) in agent.learners_mut().zip(&self.behaviors) {
             let values = match tables.encoding {
                 TableEncoding::Clusters => LearnedValues::Clusters(

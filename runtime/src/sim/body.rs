@@ -1,31 +1,29 @@
 //! The robot's body as the simulator needs it: geometry read off a robot profile, in inches
 //! and radians. The simulator sees this, never the language.
 
-use crate::sim::geometry::{direction, rotate, Vector};
+use crate::sim::geometry::{direction, Vector};
 use subsume_dsl::robot::RobotProfile;
 
 #[derive(Debug, Clone)]
 pub struct RobotBody {
     pub radius: f32,
-    pub actions: Vec<Motion>,
-    pub forward_action: usize,
+    pub(crate) actions: Vec<Motion>,
     pub sonars: Vec<SonarMount>,
     /// Half of the sonar cone, and its cosine.
     pub cone_half: f32,
-    pub cone_half_cos: f32,
+    pub(crate) cone_half_cos: f32,
     /// Range bins, nearest first: `[min, max)` in inches.
-    pub bins: Vec<(f32, f32)>,
-    pub closer_reads_first_bin: bool,
-    pub bump_range: f32,
-    pub bump_half: f32,
-    pub bump_half_cos: f32,
-    pub bump_edge_units: [Vector; 2],
+    pub(crate) bins: Vec<(f32, f32)>,
+    pub(crate) closer_reads_first_bin: bool,
+    pub(crate) bump_range: f32,
+    pub(crate) bump_half_cos: f32,
+    pub(crate) bump_edge_units: [Vector; 2],
     pub bump_bit: u32,
     pub stuck_bit: u32,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Motion {
+pub(crate) enum Motion {
     Forward(f32),
     Turn(f32),
 }
@@ -38,9 +36,9 @@ pub struct SonarMount {
     pub facing: f32,
     /// The same as unit vectors at heading zero (mount point on a unit circle, cone axis, and
     /// the cone's two edges), so that sensing rotates them instead of calling sin and cos.
-    pub mount_unit: Vector,
-    pub axis_unit: Vector,
-    pub edge_units: [Vector; 2],
+    pub(crate) mount_unit: Vector,
+    pub(crate) axis_unit: Vector,
+    pub(crate) edge_units: [Vector; 2],
 }
 
 impl RobotBody {
@@ -60,7 +58,6 @@ impl RobotBody {
                     }
                 })
                 .collect(),
-            forward_action: profile.forward_action_index(),
             sonars: profile
                 .sonar
                 .units
@@ -81,7 +78,6 @@ impl RobotBody {
             bins: profile.sonar.bins.iter().map(|bin| (bin.min_in as f32, bin.max_in as f32)).collect(),
             closer_reads_first_bin: profile.sonar.closer_reads_first_bin,
             bump_range: profile.bump.range_in as f32,
-            bump_half,
             bump_half_cos: bump_half.cos(),
             bump_edge_units: [direction(bump_half), direction(-bump_half)],
             bump_bit: profile.bump_bit() as u32,
@@ -95,7 +91,7 @@ impl RobotBody {
     }
 
     /// The longest forward move.
-    pub fn longest_move(&self) -> f32 {
+    pub(crate) fn longest_move(&self) -> f32 {
         self.actions
             .iter()
             .map(|motion| match motion {
@@ -107,15 +103,9 @@ impl RobotBody {
 
     /// How far from the centre a static can matter to one step, given the world's box size:
     /// the sonar's reach, or a forward move that pushes a box its own length ahead.
-    pub fn influence(&self, box_size: f32) -> f32 {
+    pub(crate) fn influence(&self, box_size: f32) -> f32 {
         let sonar = self.radius + self.sonar_range();
         let motion = self.radius + 2.0 * self.longest_move() + box_size * std::f32::consts::SQRT_2;
         sonar.max(motion).max(self.radius + self.bump_range) + 1.0
-    }
-
-    /// The unit vectors of a cone's axis and its two edges for a heading.
-    pub fn cone(&self, angle: f32, half: f32) -> (Vector, [Vector; 2]) {
-        let heading = direction(angle);
-        (heading, [rotate(direction(half), heading), rotate(direction(-half), heading)])
     }
 }

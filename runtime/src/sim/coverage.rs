@@ -29,7 +29,7 @@ impl CoverageGrid {
     }
 
     /// Forgets every mark, keeping the allocation.
-    pub fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.marked.iter_mut().for_each(|word| *word = 0);
         self.covered = 0;
         self.newly.clear();
@@ -37,7 +37,7 @@ impl CoverageGrid {
 
     /// Marks every cell that a disk of `radius` overlaps while moving from `from` to `to`, and
     /// returns how many of them were not marked before.
-    pub fn sweep(&mut self, from: Point, to: Point, radius: f32) -> u32 {
+    pub(crate) fn sweep(&mut self, from: Point, to: Point, radius: f32) -> u32 {
         self.newly.clear();
         let (low_x, high_x) = (from.x.min(to.x) - radius, from.x.max(to.x) + radius);
         let (low_y, high_y) = (from.y.min(to.y) - radius, from.y.max(to.y) + radius);
@@ -74,27 +74,19 @@ impl CoverageGrid {
         self.covered as f32 * self.cell * self.cell
     }
 
-    pub fn cell_size(&self) -> f32 {
-        self.cell
-    }
-
-    pub fn columns(&self) -> usize {
+    pub(crate) fn columns(&self) -> usize {
         self.columns
     }
 
     /// The cells the latest sweep marked, as row-major indices.
-    pub fn newly_covered(&self) -> &[u32] {
+    pub(crate) fn newly_covered(&self) -> &[u32] {
         &self.newly
-    }
-
-    pub fn is_covered(&self, index: usize) -> bool {
-        self.marked.get(index / 64).is_some_and(|word| word & (1u64 << (index % 64)) != 0)
     }
 }
 
 impl CoverageGrid {
     /// Marks one cell by index; returns whether it was new. For merging trials into a run.
-    pub fn mark(&mut self, index: u32) -> bool {
+    pub(crate) fn mark(&mut self, index: u32) -> bool {
         let index = index as usize;
         let (word, bit) = (index / 64, 1u64 << (index % 64));
         match self.marked.get_mut(word) {

@@ -8,10 +8,10 @@ use nalgebra::{Point2, Vector2};
 use parry2d::bounding_volume::Aabb;
 
 pub type Point = Point2<f32>;
-pub type Vector = Vector2<f32>;
+pub(crate) type Vector = Vector2<f32>;
 
 /// A rectangle from its centre and full size.
-pub fn rectangle(center: Point, size: Vector) -> Aabb {
+pub(crate) fn rectangle(center: Point, size: Vector) -> Aabb {
     Aabb::new(center - size / 2.0, center + size / 2.0)
 }
 
@@ -21,12 +21,12 @@ pub fn direction(angle: f32) -> Vector {
 }
 
 /// `vector` turned by the angle whose unit vector is `by` (a complex multiplication).
-pub fn rotate(vector: Vector, by: Vector) -> Vector {
+pub(crate) fn rotate(vector: Vector, by: Vector) -> Vector {
     Vector::new(vector.x * by.x - vector.y * by.y, vector.x * by.y + vector.y * by.x)
 }
 
 /// The nearest point of a rectangle to `point` (the point itself when inside).
-pub fn closest_point(rectangle: &Aabb, point: Point) -> Point {
+pub(crate) fn closest_point(rectangle: &Aabb, point: Point) -> Point {
     Point::new(point.x.clamp(rectangle.mins.x, rectangle.maxs.x), point.y.clamp(rectangle.mins.y, rectangle.maxs.y))
 }
 
@@ -37,7 +37,7 @@ pub fn point_distance(rectangle: &Aabb, point: Point) -> f32 {
 
 /// Slab test: the smallest `t >= 0` with `origin + t * unit` inside the rectangle, if the ray
 /// meets it at all. Zero when the origin is inside.
-pub fn ray_entry(rectangle: &Aabb, origin: Point, unit: Vector) -> Option<f32> {
+pub(crate) fn ray_entry(rectangle: &Aabb, origin: Point, unit: Vector) -> Option<f32> {
     let mut t_in = 0.0f32;
     let mut t_out = f32::INFINITY;
     for axis in 0..2 {
@@ -72,7 +72,7 @@ pub fn cone_distance(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector
 
 /// `cone_distance` when the caller already has `nearest`, the offset from the apex to the
 /// rectangle's closest point (the sensing loop computes it to cull by range first).
-pub fn cone_distance_given_nearest(
+pub(crate) fn cone_distance_given_nearest(
     rectangle: &Aabb,
     apex: Point,
     nearest: Vector,
@@ -118,7 +118,7 @@ pub fn cone_distance_given_nearest(
 /// How far a disk of `radius` at `center` can travel along `unit` before touching
 /// `rectangle`: the entry time of the centre's ray into the rectangle grown by the radius
 /// (a rounded rectangle). `None` when it never touches within `limit`.
-pub fn disk_sweep(rectangle: &Aabb, center: Point, unit: Vector, radius: f32, limit: f32) -> Option<f32> {
+pub(crate) fn disk_sweep(rectangle: &Aabb, center: Point, unit: Vector, radius: f32, limit: f32) -> Option<f32> {
     let wide = Aabb::new(rectangle.mins - Vector::new(radius, 0.0), rectangle.maxs + Vector::new(radius, 0.0));
     let tall = Aabb::new(rectangle.mins - Vector::new(0.0, radius), rectangle.maxs + Vector::new(0.0, radius));
     let mut best: Option<f32> = None;
@@ -143,7 +143,7 @@ pub fn disk_sweep(rectangle: &Aabb, center: Point, unit: Vector, radius: f32, li
 }
 
 /// How far a rectangle can translate along `unit` before touching `obstacle`.
-pub fn rectangle_sweep(moving: &Aabb, obstacle: &Aabb, unit: Vector, limit: f32) -> Option<f32> {
+pub(crate) fn rectangle_sweep(moving: &Aabb, obstacle: &Aabb, unit: Vector, limit: f32) -> Option<f32> {
     let half = moving.half_extents();
     let grown = Aabb::new(obstacle.mins - half, obstacle.maxs + half);
     ray_entry(&grown, moving.center(), unit).filter(|t| *t <= limit)
@@ -165,12 +165,12 @@ fn ray_circle(origin: Point, unit: Vector, center: Point, radius: f32) -> Option
 }
 
 /// Whether a disk of `radius` swept from `from` to `to` (a capsule) overlaps `rectangle`'s interior.
-pub fn capsule_overlaps(rectangle: &Aabb, from: Point, to: Point, radius: f32) -> bool {
+pub(crate) fn capsule_overlaps(rectangle: &Aabb, from: Point, to: Point, radius: f32) -> bool {
     segment_distance(rectangle, from, to) < radius
 }
 
 /// Distance between a segment and a rectangle, zero when they meet.
-pub fn segment_distance(rectangle: &Aabb, from: Point, to: Point) -> f32 {
+pub(crate) fn segment_distance(rectangle: &Aabb, from: Point, to: Point) -> f32 {
     let span = to - from;
     let length = span.norm();
     if length > 0.0 {

@@ -14,19 +14,19 @@ pub const SKIN: f32 = 0.01;
 
 /// What a forward move did.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ForwardMove {
+pub(crate) struct ForwardMove {
     /// How far the robot's centre travelled.
-    pub advance: f32,
+    pub(crate) advance: f32,
     /// The robot ended short of the full step.
-    pub blocked: bool,
+    pub(crate) blocked: bool,
     /// The box the robot came into contact with, if any.
-    pub touched_box: Option<usize>,
+    pub(crate) touched_box: Option<usize>,
     /// How far that box was pushed (zero if it did not move).
-    pub box_shift: f32,
+    pub(crate) box_shift: f32,
 }
 
 /// Moves the robot (and maybe one box) forward by up to `length`. `boxes` is updated in place.
-pub fn forward(
+pub(crate) fn forward(
     world: &World,
     radius: f32,
     position: &mut Point,

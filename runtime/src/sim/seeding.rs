@@ -6,7 +6,7 @@ use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
 /// A 64-bit mix (splitmix64) so that nearby seeds give unrelated streams.
-pub fn mix(seed: u64, stream: u64) -> u64 {
+pub(crate) fn mix(seed: u64, stream: u64) -> u64 {
     let mut z = seed ^ stream.wrapping_mul(0x9e37_79b9_7f4a_7c15);
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
@@ -17,11 +17,11 @@ pub fn mix(seed: u64, stream: u64) -> u64 {
 const AGENT_STREAM: u64 = 0xA6E2;
 
 /// The generator of trial `trial`'s start (the start heading, when the world draws it).
-pub fn trial_start_rng(seed: u64, trial: u32) -> Pcg64Mcg {
+pub(crate) fn trial_start_rng(seed: u64, trial: u32) -> Pcg64Mcg {
     Pcg64Mcg::seed_from_u64(mix(seed, u64::from(trial) + 1))
 }
 
 /// The generator of the agent's draws over a whole run.
-pub fn agent_rng(seed: u64) -> Pcg64Mcg {
+pub(crate) fn agent_rng(seed: u64) -> Pcg64Mcg {
     Pcg64Mcg::seed_from_u64(mix(seed, AGENT_STREAM))
 }

@@ -37,7 +37,7 @@ impl Percept {
 }
 
 /// What one sonar unit reads: the index of its range bin, or `None` when nothing is in range.
-pub fn sonar_reading(body: &RobotBody, distance: Option<f32>) -> Option<usize> {
+pub(crate) fn sonar_reading(body: &RobotBody, distance: Option<f32>) -> Option<usize> {
     let distance = distance?;
     if let Some(first) = body.bins.first() {
         if distance < first.0 {
@@ -73,7 +73,7 @@ fn nearest_in_cone<'a>(
 
 /// The full percept of a robot at `position` with `heading`, given whether its latest forward
 /// move was blocked. `nearby` is a buffer reused from step to step (its contents do not matter).
-pub fn sense(
+pub(crate) fn sense(
     world: &World,
     body: &RobotBody,
     position: Point,

@@ -19,7 +19,7 @@ pub struct SimState {
     pub heading: f32,
     pub boxes: Vec<Point>,
     /// The latest forward move was blocked.
-    pub stuck: bool,
+    pub(crate) stuck: bool,
     pub coverage: CoverageGrid,
     /// The box of the latest forward contact, so that resting against a box is one touch.
     last_contact: Option<usize>,

@@ -6,7 +6,7 @@ use crate::sim::geometry::Point;
 use parry2d::bounding_volume::Aabb;
 
 #[derive(Debug, Clone)]
-pub struct SpatialIndex {
+pub(crate) struct SpatialIndex {
     cell: f32,
     columns: usize,
     rows: usize,
@@ -17,7 +17,7 @@ pub struct SpatialIndex {
 
 impl SpatialIndex {
     /// `influence` is how far from the robot's centre a static can matter to one step.
-    pub fn build(statics: &[Aabb], width: f32, height: f32, influence: f32) -> SpatialIndex {
+    pub(crate) fn build(statics: &[Aabb], width: f32, height: f32, influence: f32) -> SpatialIndex {
         // chosen: cells of half the influence distance keep each cell's list close to what the
         // robot can actually reach while keeping the table small.
         let cell = (influence / 2.0).max(1.0);
@@ -46,7 +46,7 @@ impl SpatialIndex {
     }
 
     /// Indices of the statics that can matter to a robot centred at `point`.
-    pub fn near(&self, point: Point) -> &[u32] {
+    pub(crate) fn near(&self, point: Point) -> &[u32] {
         let column = ((point.x / self.cell).floor().max(0.0) as usize).min(self.columns - 1);
         let row = ((point.y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
         let cell = row * self.columns + column;

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-pub const TRACE_FORMAT: &str = "subsume-trace";
-pub const TRACE_VERSION: u32 = 1;
+pub(crate) const TRACE_FORMAT: &str = "subsume-trace";
+pub(crate) const TRACE_VERSION: u32 = 1;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -13,7 +13,7 @@ use std::path::Path;
 /// The world file as written. Lengths are in `units`; angles in degrees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct WorldFile {
+pub(crate) struct WorldFile {
     pub name: String,
     /// `in`, `ft`, `cm` or `m`; everything is converted to inches on load.
     pub units: Units,
@@ -31,7 +31,7 @@ pub struct WorldFile {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Units {
+pub(crate) enum Units {
     In,
     Ft,
     Cm,
@@ -39,7 +39,7 @@ pub enum Units {
 }
 
 impl Units {
-    pub fn inches(self) -> f64 {
+    pub(crate) fn inches(self) -> f64 {
         match self {
             Units::In => 1.0,
             Units::Ft => 12.0,
@@ -51,14 +51,14 @@ impl Units {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ArenaFile {
+pub(crate) struct ArenaFile {
     pub width: f64,
     pub height: f64,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct StartFile {
+pub(crate) struct StartFile {
     pub position: [f64; 2],
     /// A heading in degrees, or `"random"`: drawn uniformly from the seed at every reset.
     pub heading: HeadingFile,
@@ -66,36 +66,36 @@ pub struct StartFile {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
-pub enum HeadingFile {
+pub(crate) enum HeadingFile {
     Degrees(f64),
     Random(RandomWord),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum RandomWord {
+pub(crate) enum RandomWord {
     Random,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ObstacleFile {
+pub(crate) struct ObstacleFile {
     pub center: [f64; 2],
     pub size: [f64; 2],
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct BoxFile {
+pub(crate) struct BoxFile {
     pub center: [f64; 2],
 }
 
 /// A world that failed to load: which file, which field, what was expected.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WorldError {
-    pub file: String,
-    pub field: String,
-    pub message: String,
+    pub(crate) file: String,
+    pub(crate) field: String,
+    pub(crate) message: String,
 }
 
 impl std::fmt::Display for WorldError {
@@ -126,14 +126,14 @@ pub struct World {
     pub height: f32,
     /// Walls first (four, just outside the arena), then the fixed obstacles of the file.
     pub statics: Vec<Aabb>,
-    pub wall_count: usize,
+    pub(crate) wall_count: usize,
     pub start_position: Point,
     pub start_heading: StartHeading,
     pub box_size: f32,
     pub box_starts: Vec<Point>,
     pub coverage_cell: f32,
     /// Which statics can matter near each point, for the step loop.
-    pub index: SpatialIndex,
+    pub(crate) index: SpatialIndex,
 }
 
 impl World {
@@ -158,7 +158,7 @@ impl World {
         World::from_file(file, &parsed, body)
     }
 
-    pub fn from_file(file: &str, world: &WorldFile, body: &RobotBody) -> Result<World, WorldError> {
+    pub(crate) fn from_file(file: &str, world: &WorldFile, body: &RobotBody) -> Result<World, WorldError> {
         let fail = |field: String, message: String| WorldError { file: file.to_string(), field, message };
         let scale = world.units.inches();
         let positive = |field: &str, value: f64| -> Result<f32, WorldError> {
@@ -284,7 +284,7 @@ impl World {
 }
 
 /// Parry's exact disk-against-cuboid test, used where correctness matters more than speed.
-pub fn overlaps_disk(rectangle: &Aabb, disk: &Ball, disk_pose: &Isometry<f32>) -> bool {
+pub(crate) fn overlaps_disk(rectangle: &Aabb, disk: &Ball, disk_pose: &Isometry<f32>) -> bool {
     let half = rectangle.half_extents();
     let center = rectangle.center();
     // Shrunk by a ten-thousandth of an inch so that touching is not overlapping.
