@@ -71,3 +71,43 @@ fn normal(path: &Path) -> String {
     }
     parts.join("/")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every shipped file of these folders is built in, with the text on disk, and nothing is
+    /// built in that is not shipped: a file added to a folder cannot be forgotten here.
+    #[test]
+    fn every_shipped_file_is_built_in_as_it_is_on_disk() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut shipped = Vec::new();
+        for folder in ["studies", "architectures", "worlds"] {
+            for entry in std::fs::read_dir(root.join(folder)).unwrap() {
+                let path = entry.unwrap().path();
+                let name = format!("{folder}/{}", path.file_name().unwrap().to_string_lossy());
+                let built_in = FILES.iter().find(|(built, _)| *built == name);
+                let text = std::fs::read_to_string(&path).unwrap();
+                assert_eq!(built_in.map(|(_, built)| *built), Some(text.as_str()), "{name} is not built in as shipped");
+                shipped.push(name);
+            }
+        }
+        for (name, _) in FILES {
+            assert!(shipped.iter().any(|shipped| shipped == name), "{name} is built in but not shipped");
+        }
+        for entry in std::fs::read_dir(root.join("robots")).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_stem().unwrap().to_string_lossy().to_string();
+            let built_in = subsume_dsl::robot::BUILTIN_PROFILES.iter().find(|(built, _)| *built == name);
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert_eq!(
+                built_in.map(|(_, built)| *built),
+                Some(text.as_str()),
+                "robot {name} is not built in as shipped"
+            );
+        }
+        for study in REPRODUCED_STUDIES {
+            assert!(FILES.iter().any(|(name, _)| name == study), "{study} is reproduced but not built in");
+        }
+    }
+}

@@ -236,12 +236,16 @@ proptest! {
         let body = body();
         let mut state = reset(&world, &body, &mut Pcg64Mcg::seed_from_u64(seed), None);
         let mut travelled = 0.0f64;
+        let mut forward_moves = 0u32;
+        let start = state.position;
         let mut covered = state.coverage.covered_cells();
         for action in actions {
+            forward_moves += u32::from(action == FORWARD);
             let before = state.position;
             let outcome = step(&world, &body, &mut state, action);
             let moved = (state.position - before).norm();
             prop_assert!((moved - outcome.distance).abs() < 1e-3);
+            prop_assert!(action == FORWARD || outcome.distance == 0.0, "a turn moved the robot");
             travelled += f64::from(outcome.distance);
             prop_assert_eq!(state.coverage.covered_cells(), covered + outcome.newly_covered_cells);
             covered = state.coverage.covered_cells();
@@ -261,7 +265,11 @@ proptest! {
                 }
             }
         }
-        let _ = travelled;
+        // Distance adds up: only forward moves travel, none further than the profile's 12 in
+        // step, and the
+        // path is never shorter than the straight line from the start.
+        prop_assert!(travelled <= f64::from(forward_moves) * 12.0 + 1e-3);
+        prop_assert!(f64::from((state.position - start).norm()) <= travelled + 1e-3);
         let cell = world.coverage_cell;
         prop_assert!((state.coverage.covered_area() - covered as f32 * cell * cell).abs() < 1e-2);
     }

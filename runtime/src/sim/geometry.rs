@@ -2,7 +2,8 @@
 //! points. Everything in the world is an axis-aligned rectangle or the robot's disk, so these
 //! closed forms replace parry's general per-shape dispatch where speed matters (a slab test
 //! costs about a sixth of parry's per-shape ray cast here); parry itself checks world files and
-//! serves as the oracle in tests.
+//! is the oracle of the property tests below, which compare every closed form with parry's
+//! general queries on random rectangles.
 
 use nalgebra::{Point2, Vector2};
 use parry2d::bounding_volume::Aabb;
@@ -60,18 +61,13 @@ pub(crate) fn ray_entry(rectangle: &Aabb, origin: Point, unit: Vector) -> Option
 }
 
 /// The distance from `apex` to the nearest point of `rectangle` inside the cone of half-angle
-/// `cos_half` (as its cosine, below 1) around `axis`, if any point lies inside.
+/// `cos_half` (as its cosine, below 1) around `axis`, if any point lies inside; `nearest` is the
+/// offset from the apex to the rectangle's closest point (the sensing loop computes it to cull
+/// by range first).
 ///
 /// Exact for a convex rectangle and a cone narrower than a half-plane: if the rectangle's
 /// nearest point to the apex lies in the cone, that is the answer; otherwise the nearest point
 /// of the intersection lies on one of the cone's two edge rays, where a slab test finds it.
-pub fn cone_distance(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector; 2], cos_half: f32) -> Option<f32> {
-    let nearest = closest_point(rectangle, apex) - apex;
-    cone_distance_given_nearest(rectangle, apex, nearest, axis, edges, cos_half)
-}
-
-/// `cone_distance` when the caller already has `nearest`, the offset from the apex to the
-/// rectangle's closest point (the sensing loop computes it to cull by range first).
 pub(crate) fn cone_distance_given_nearest(
     rectangle: &Aabb,
     apex: Point,
@@ -201,6 +197,103 @@ pub fn rectangles_overlap(a: &Aabb, b: &Aabb) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use parry2d::math::{Isometry, Vector as ParryVector};
+    use parry2d::query::{cast_shapes, PointQuery, Ray, RayCast, ShapeCastOptions};
+    use parry2d::shape::{Ball, ConvexPolygon, Cuboid};
+    use parry2d::transformation::convex_polygons_intersection_points;
+    use proptest::prelude::*;
+
+    /// The cone query with the nearest point computed here.
+    fn cone_distance(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector; 2], cos_half: f32) -> Option<f32> {
+        let nearest = closest_point(rectangle, apex) - apex;
+        cone_distance_given_nearest(rectangle, apex, nearest, axis, edges, cos_half)
+    }
+
+    /// A rectangle as parry's cuboid and its pose.
+    fn parry_cuboid(rectangle: &Aabb) -> (Cuboid, Isometry<f32>) {
+        (Cuboid::new(rectangle.half_extents()), Isometry::translation(rectangle.center().x, rectangle.center().y))
+    }
+
+    fn arbitrary_rectangle() -> impl Strategy<Value = Aabb> {
+        (-60.0f32..60.0, -60.0f32..60.0, 0.5f32..30.0, 0.5f32..30.0)
+            .prop_map(|(x, y, w, h)| Aabb::new(Point::new(x, y), Point::new(x + w, y + h)))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        #[test]
+        fn point_distance_agrees_with_parry(rectangle in arbitrary_rectangle(), x in -100.0f32..100.0, y in -100.0f32..100.0) {
+            let (cuboid, pose) = parry_cuboid(&rectangle);
+            let oracle = cuboid.distance_to_point(&pose, &Point::new(x, y), true);
+            prop_assert!((point_distance(&rectangle, Point::new(x, y)) - oracle).abs() < 1e-3);
+        }
+
+        #[test]
+        fn ray_entry_agrees_with_parry(rectangle in arbitrary_rectangle(), x in -100.0f32..100.0, y in -100.0f32..100.0, angle in 0.0f32..std::f32::consts::TAU) {
+            let (cuboid, pose) = parry_cuboid(&rectangle);
+            let unit = direction(angle);
+            let oracle = cuboid.cast_ray(&pose, &Ray::new(Point::new(x, y), unit), f32::MAX, true);
+            match (ray_entry(&rectangle, Point::new(x, y), unit), oracle) {
+                (Some(ours), Some(parry)) => prop_assert!((ours - parry).abs() < 1e-2, "{} vs {}", ours, parry),
+                (None, None) => {}
+                // A ray grazing a corner may be a hit for one and a miss for the other.
+                (ours, parry) => {
+                    let grazing = |t: f32| point_distance(&rectangle, Point::new(x, y) + unit * t) < 1e-2;
+                    prop_assert!(ours.or(parry).is_some_and(grazing), "{:?} vs {:?}", ours, parry);
+                }
+            }
+        }
+
+        #[test]
+        fn disk_sweep_agrees_with_parry(rectangle in arbitrary_rectangle(), x in -100.0f32..100.0, y in -100.0f32..100.0, angle in 0.0f32..std::f32::consts::TAU, radius in 1.0f32..12.0) {
+            let center = Point::new(x, y);
+            prop_assume!(point_distance(&rectangle, center) > radius + 1e-2);
+            let (cuboid, pose) = parry_cuboid(&rectangle);
+            let unit = direction(angle);
+            let limit = 80.0;
+            let options = ShapeCastOptions { max_time_of_impact: limit, ..ShapeCastOptions::default() };
+            let oracle = cast_shapes(&Isometry::translation(x, y), &ParryVector::new(unit.x, unit.y), &Ball::new(radius), &pose, &ParryVector::zeros(), &cuboid, options)
+                .expect("ball against cuboid is supported")
+                .map(|hit| hit.time_of_impact);
+            match (disk_sweep(&rectangle, center, unit, radius, limit), oracle) {
+                (Some(ours), Some(parry)) => prop_assert!((ours - parry).abs() < 1e-2, "{} vs {}", ours, parry),
+                (None, None) => {}
+                (ours, parry) => {
+                    // Only a grazing contact may differ: the disk then passes within a hair.
+                    let t = ours.or(parry).unwrap_or(0.0);
+                    prop_assert!((point_distance(&rectangle, center + unit * t) - radius).abs() < 1e-2, "{:?} vs {:?}", ours, parry);
+                }
+            }
+        }
+
+        #[test]
+        fn cone_distance_agrees_with_parry_on_the_clipped_rectangle(rectangle in arbitrary_rectangle(), angle in 0.0f32..std::f32::consts::TAU, half_deg in 5.0f32..40.0) {
+            // The cone as a long triangle (exact within the 200-inch reach used here), clipped
+            // against the rectangle by parry; the nearest point of that polygon is the oracle.
+            let (half, axis) = (half_deg.to_radians(), direction(angle));
+            let edges = [rotate(direction(half), axis), rotate(direction(-half), axis)];
+            let apex = Point::origin();
+            let reach = 10_000.0;
+            let triangle = [apex, apex + edges[1] * reach, apex + edges[0] * reach];
+            let corners = [rectangle.mins, Point::new(rectangle.maxs.x, rectangle.mins.y), rectangle.maxs, Point::new(rectangle.mins.x, rectangle.maxs.y)];
+            let mut clipped = Vec::new();
+            convex_polygons_intersection_points(&triangle, &corners, &mut clipped);
+            let oracle = ConvexPolygon::from_convex_polyline(clipped)
+                .map(|polygon| polygon.distance_to_point(&Isometry::identity(), &apex, true));
+            match (cone_distance(&rectangle, apex, axis, edges, half.cos()), oracle) {
+                (Some(ours), Some(parry)) => prop_assert!((ours - parry).abs() < 2e-2, "{} vs {}", ours, parry),
+                (None, None) => {}
+                // A sliver of a corner on an edge ray is in the cone for one and degenerate for
+                // the other; the point found must then lie on the cone's boundary.
+                (Some(ours), None) => {
+                    let on_edge = edges.iter().any(|edge| point_distance(&rectangle, apex + edge * ours) < 1e-2);
+                    prop_assert!(on_edge || point_distance(&rectangle, apex) < 1e-2, "{} vs none", ours);
+                }
+                (None, Some(parry)) => prop_assert!(false, "missed a rectangle parry sees at {}", parry),
+            }
+        }
+    }
 
     fn unit_square_at(x: f32, y: f32) -> Aabb {
         Aabb::new(Point::new(x, y), Point::new(x + 1.0, y + 1.0))
