@@ -13,15 +13,33 @@ pub(crate) fn mix(seed: u64, stream: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// The stream of the agent's own draws (exploration, random policies, stall moves).
-const AGENT_STREAM: u64 = 0xA6E2;
+/// The stream of the agent's own draws (exploration, random policies, stall moves). Trial
+/// streams are numbered from [`FIRST_TRIAL_STREAM`] up by a `u32` trial index, so they stay
+/// below 2^33 and can never be this stream.
+const AGENT_STREAM: u64 = u64::MAX;
+
+/// The stream of trial 0's start; trial `t` uses `FIRST_TRIAL_STREAM + t`.
+const FIRST_TRIAL_STREAM: u64 = 1;
 
 /// The generator of trial `trial`'s start (the start heading, when the world draws it).
 pub(crate) fn trial_start_rng(seed: u64, trial: u32) -> Pcg64Mcg {
-    Pcg64Mcg::seed_from_u64(mix(seed, u64::from(trial) + 1))
+    Pcg64Mcg::seed_from_u64(mix(seed, FIRST_TRIAL_STREAM + u64::from(trial)))
 }
 
 /// The generator of the agent's draws over a whole run.
 pub(crate) fn agent_rng(seed: u64) -> Pcg64Mcg {
     Pcg64Mcg::seed_from_u64(mix(seed, AGENT_STREAM))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_trial_stream_is_the_agent_stream() {
+        // The old layout put the agent at stream 0xA6E2, which trial 0xA6E1 also used.
+        let last_trial = FIRST_TRIAL_STREAM + u64::from(u32::MAX);
+        assert!(AGENT_STREAM > last_trial);
+        assert_ne!(mix(7, AGENT_STREAM), mix(7, FIRST_TRIAL_STREAM + 0xA6E1));
+    }
 }
