@@ -199,7 +199,7 @@ mod tests {
     use super::*;
     use parry2d::math::{Isometry, Vector as ParryVector};
     use parry2d::query::{cast_shapes, PointQuery, Ray, RayCast, ShapeCastOptions};
-    use parry2d::shape::{Ball, ConvexPolygon, Cuboid};
+    use parry2d::shape::{Ball, Cuboid, Segment};
     use parry2d::transformation::convex_polygons_intersection_points;
     use proptest::prelude::*;
 
@@ -257,7 +257,13 @@ mod tests {
                 .expect("ball against cuboid is supported")
                 .map(|hit| hit.time_of_impact);
             match (disk_sweep(&rectangle, center, unit, radius, limit), oracle) {
-                (Some(ours), Some(parry)) => prop_assert!((ours - parry).abs() < 1e-2, "{} vs {}", ours, parry),
+                // parry's shape cast converges to within a few hundredths; the contact itself is
+                // checked exactly with parry's point distance.
+                (Some(ours), Some(parry)) => {
+                    prop_assert!((ours - parry).abs() < 5e-2, "{} vs {}", ours, parry);
+                    let gap = cuboid.distance_to_point(&pose, &(center + unit * ours), true);
+                    prop_assert!((gap - radius).abs() < 1e-3, "the disk at {} is {} from the rectangle", ours, gap);
+                }
                 (None, None) => {}
                 (ours, parry) => {
                     // Only a grazing contact may differ: the disk then passes within a hair.
@@ -269,18 +275,27 @@ mod tests {
 
         #[test]
         fn cone_distance_agrees_with_parry_on_the_clipped_rectangle(rectangle in arbitrary_rectangle(), angle in 0.0f32..std::f32::consts::TAU, half_deg in 5.0f32..40.0) {
-            // The cone as a long triangle (exact within the 200-inch reach used here), clipped
+            // The cone as a triangle (exact within the 230 in it reaches at 40 degrees; every
+            // rectangle here lies within 130 in of the apex), clipped
             // against the rectangle by parry; the nearest point of that polygon is the oracle.
             let (half, axis) = (half_deg.to_radians(), direction(angle));
             let edges = [rotate(direction(half), axis), rotate(direction(-half), axis)];
             let apex = Point::origin();
-            let reach = 10_000.0;
+            let reach = 300.0;
             let triangle = [apex, apex + edges[1] * reach, apex + edges[0] * reach];
             let corners = [rectangle.mins, Point::new(rectangle.maxs.x, rectangle.mins.y), rectangle.maxs, Point::new(rectangle.mins.x, rectangle.maxs.y)];
             let mut clipped = Vec::new();
             convex_polygons_intersection_points(&triangle, &corners, &mut clipped);
-            let oracle = ConvexPolygon::from_convex_polyline(clipped)
-                .map(|polygon| polygon.distance_to_point(&Isometry::identity(), &apex, true));
+            // The apex is a corner of the triangle, outside the clipped polygon unless on it, so
+            // the polygon's nearest point lies on one of its edges.
+            let oracle = (clipped.len() >= 3).then(|| {
+                (0..clipped.len())
+                    .map(|index| {
+                        let edge = Segment::new(clipped[index], clipped[(index + 1) % clipped.len()]);
+                        edge.distance_to_point(&Isometry::identity(), &apex, true)
+                    })
+                    .fold(f32::INFINITY, f32::min)
+            });
             match (cone_distance(&rectangle, apex, axis, edges, half.cos()), oracle) {
                 (Some(ours), Some(parry)) => prop_assert!((ours - parry).abs() < 2e-2, "{} vs {}", ours, parry),
                 (None, None) => {}
