@@ -7,6 +7,13 @@ use pest::error::{ErrorVariant, InputLocation};
 use pest::iterators::Pair;
 use pest::Parser;
 
+// Positions leave this module as plain byte spans; nothing else sees pest.
+impl From<pest::Span<'_>> for Span {
+    fn from(span: pest::Span<'_>) -> Span {
+        Span::new(span.start(), span.end())
+    }
+}
+
 #[derive(pest_derive::Parser)]
 #[grammar = "grammar.pest"]
 struct ArchitectureParser;

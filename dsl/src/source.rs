@@ -20,12 +20,6 @@ impl Span {
     }
 }
 
-impl From<pest::Span<'_>> for Span {
-    fn from(span: pest::Span<'_>) -> Span {
-        Span::new(span.start(), span.end())
-    }
-}
-
 /// A named piece of text: a file on disk, an embedded file or a string given on the command line.
 #[derive(Debug, Clone)]
 pub struct SourceFile {
