@@ -149,6 +149,39 @@ fn a_pushed_box_moves_by_the_step_and_never_into_a_wall() {
     assert!(state.boxes[0].x + 6.0 <= 118.5 + 1e-4);
 }
 
+/// The phantom push: a robot pressing a box that rests against a wall must neither move the
+/// box nor be reported as pushing it, however long it presses, at any angle of approach.
+#[test]
+fn pressing_a_box_against_a_wall_pushes_nothing() {
+    let body = body();
+    for degrees in [0.0f32, 3.0, 11.0, 17.5, 23.0, 31.0, 38.0] {
+        let heading = degrees.to_radians();
+        let ahead = Point::new(60.0, 100.0) + direction(heading) * 20.0;
+        let text = format!(
+            "name = \"wall\"\nunits = \"in\"\ncoverage_cell = 2.0\nbox_size = 12.0\n[arena]\nwidth = 200.0\n\
+             height = 200.0\n[start]\nposition = [60.0, 100.0]\nheading = {degrees}\n[[boxes]]\ncenter = [{}, {}]\n\
+             [[obstacles]]\ncenter = [150.0, 100.0]\nsize = [4.0, 190.0]\n",
+            ahead.x, ahead.y
+        );
+        let world = World::from_toml("wall.toml", &text, &body).unwrap();
+        let mut state = start(&world, &body);
+        let mut pressing = 0;
+        for _ in 0..400 {
+            let before = state.boxes[0];
+            let outcome = step(&world, &body, &mut state, FORWARD);
+            if outcome.stuck && outcome.touched_box == Some(0) {
+                pressing += 1;
+                // Once the box is pinned, nothing moves and nothing is pushed.
+                if pressing > 1 {
+                    assert_eq!(state.boxes[0], before, "at {degrees} degrees the pinned box crept");
+                    assert_eq!(outcome.pushed_box, None, "at {degrees} degrees a press counted as a push");
+                }
+            }
+        }
+        assert!(pressing > 100, "at {degrees} degrees the robot never pressed the box against the wall");
+    }
+}
+
 #[test]
 fn the_same_seed_gives_the_same_trajectory() {
     let body = body();

@@ -59,6 +59,15 @@ impl BehaviorTally {
     }
 }
 
+/// Covered area in square inches, two ways.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct CoveredArea {
+    /// Each trial's covered area, added up.
+    pub(crate) trials_sum_sq_in: f64,
+    /// Every cell covered in any trial, once.
+    pub(crate) union_sq_in: f64,
+}
+
 /// Running tallies of the whole robot.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct RobotTally {
@@ -67,6 +76,7 @@ pub(crate) struct RobotTally {
     pub(crate) box_touches: u64,
     pub(crate) box_distance_in: f64,
     pub(crate) box_pushing_steps: u64,
+    pub(crate) box_pushing_steps_sensed: u64,
     pub(crate) stall_moves: u64,
     pub(crate) idle_steps: u64,
 }
@@ -76,11 +86,18 @@ pub struct RobotMeasures {
     pub moves: u64,
     pub distance_ft: f64,
     pub average_move_in: f64,
+    /// [M97]'s "total area covered in 10 trials": each trial's covered area, summed.
     pub area_sqft: f64,
+    /// The area covered in any trial, counted once (at most the arena).
+    pub area_union_sqft: f64,
     pub entries_per_move: f64,
     pub box_touches: u64,
     pub box_distance_ft: f64,
+    /// Moves that displaced a box (a real displacement, never a box pinned against a wall).
     pub box_pushing_steps: u64,
+    /// [MC91]'s sensor definition of pushing: a forward move with BUMP on before and after it,
+    /// and not STUCK after it. It counts what the robot can perceive as pushing.
+    pub box_pushing_steps_sensed: u64,
     /// Zero-value rewards over all rewarded moves, every behavior together.
     pub zero_reward_pct: Option<f64>,
     /// Random moves made because a behavior's stall limit was reached.
@@ -111,7 +128,7 @@ pub struct LearningCurve {
 pub(crate) fn robot_measures(
     tally: &RobotTally,
     behaviors: &[BehaviorTally],
-    area_sq_in: f64,
+    area: CoveredArea,
     entries_reached: u64,
 ) -> RobotMeasures {
     let moves = tally.moves.max(1) as f64;
@@ -121,11 +138,13 @@ pub(crate) fn robot_measures(
         moves: tally.moves,
         distance_ft: tally.distance_in / FOOT,
         average_move_in: tally.distance_in / moves,
-        area_sqft: area_sq_in / SQUARE_FOOT,
+        area_sqft: area.trials_sum_sq_in / SQUARE_FOOT,
+        area_union_sqft: area.union_sq_in / SQUARE_FOOT,
         entries_per_move: entries_reached as f64 / moves,
         box_touches: tally.box_touches,
         box_distance_ft: tally.box_distance_in / FOOT,
         box_pushing_steps: tally.box_pushing_steps,
+        box_pushing_steps_sensed: tally.box_pushing_steps_sensed,
         zero_reward_pct: (rewarded > 0).then(|| 100.0 * zeros as f64 / rewarded as f64),
         stall_moves: tally.stall_moves,
         idle_steps: tally.idle_steps,

@@ -5,7 +5,7 @@
 
 use crate::run::agent::Agent;
 use crate::run::experiment::{Experiment, Protocol, RunOutput};
-use crate::run::measures::{behavior_measures, robot_measures, BehaviorTally, LearningCurve, RobotTally};
+use crate::run::measures::{behavior_measures, robot_measures, BehaviorTally, CoveredArea, LearningCurve, RobotTally};
 use crate::run::predicate::Moment3;
 use crate::run::report::{curve_spacing, RunReport, REPORT_FORMAT, REPORT_VERSION};
 use crate::run::tables_file::TablesFile;
@@ -31,6 +31,7 @@ pub(crate) fn run_trials(
     let every = curve_spacing(protocol.trials, protocol.steps);
     let mut curve: Vec<Vec<Option<f64>>> = vec![Vec::new(); agent.behavior_count()];
     let behavior_names: Vec<String> = agent.behavior_names().map(str::to_string).collect();
+    let (bump, stuck) = (1u32 << experiment.profile().bump_bit(), 1u32 << experiment.profile().stuck_bit());
     let mut trace = record_trace.then(|| {
         Trace::new(
             &world.name,
@@ -41,6 +42,7 @@ pub(crate) fn run_trials(
     });
     let mut state: Option<SimState> = None;
     let mut moves = 0u64;
+    let mut trials_area = 0.0f64;
     for trial in 0..protocol.trials {
         if let Some(tables) = tables {
             tables.load_into(&mut agent);
@@ -76,6 +78,10 @@ pub(crate) fn run_trials(
             robot.moves += 1;
             robot.distance_in += f64::from(outcome.distance);
             robot.box_touches += u64::from(outcome.new_touch);
+            let forward = decision.action == plan.forward_action;
+            if forward && next.before & bump != 0 && next.now & bump != 0 && next.now & stuck == 0 {
+                robot.box_pushing_steps_sensed += 1;
+            }
             if let Some((pushed, distance)) = outcome.pushed_box {
                 robot.box_pushing_steps += 1;
                 robot.box_distance_in += f64::from(distance);
@@ -103,6 +109,7 @@ pub(crate) fn run_trials(
         if let (Some(trace), Some(trial_trace)) = (trace.as_mut(), trial_trace) {
             trace.trials.push(trial_trace);
         }
+        trials_area += f64::from(sim.coverage.covered_area());
         state = Some(sim);
     }
     let entries = agent.entries_reached();
@@ -121,7 +128,12 @@ pub(crate) fn run_trials(
         robot: plan.robot.clone(),
         protocol,
         tables_loaded: tables.is_some(),
-        measures: robot_measures(&robot, &tallies, f64::from(run_coverage.covered_area()), entries.iter().sum()),
+        measures: robot_measures(
+            &robot,
+            &tallies,
+            CoveredArea { trials_sum_sq_in: trials_area, union_sq_in: f64::from(run_coverage.covered_area()) },
+            entries.iter().sum(),
+        ),
         behaviors,
         behavior_order: behavior_names.clone(),
         learning_curve: LearningCurve {

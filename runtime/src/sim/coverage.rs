@@ -78,6 +78,11 @@ impl CoverageGrid {
         self.columns
     }
 
+    /// Forgets which cells the latest sweep marked, for a step that sweeps nothing (a turn).
+    pub(crate) fn forget_latest(&mut self) {
+        self.newly.clear();
+    }
+
     /// The cells the latest sweep marked, as row-major indices.
     pub(crate) fn newly_covered(&self) -> &[u32] {
         &self.newly

@@ -12,6 +12,10 @@ use crate::sim::world::World;
 /// make them overlap. A hundredth of an inch is far below anything a sensor resolves.
 pub const SKIN: f32 = 0.01;
 
+/// The shortest displacement that counts as motion. Rounding leaves something resting against
+/// a wall with a creep of a few millionths of an inch; that is no move, for the robot or a box.
+const SHORTEST_MOVE: f32 = 1e-4;
+
 /// What a forward move did.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(crate) struct ForwardMove {
@@ -88,18 +92,20 @@ pub(crate) fn forward(
                     }
                 }
             }
+            // A box pinned against something does not creep: it moves a real distance or not at
+            // all, and the robot behind it stops where the box stops.
+            let box_free = if box_free < SHORTEST_MOVE { 0.0 } else { box_free };
             let advance = free.min(reach + box_free);
             let shift = (advance - reach).max(0.0);
+            let shift = if shift < SHORTEST_MOVE { 0.0 } else { shift };
             boxes[pushed] += unit * shift;
             result.touched_box = Some(pushed);
             result.box_shift = shift;
-            advance
+            reach + shift
         }
         _ => free,
     };
-    // Rounding leaves a robot resting against something with a creep of a few millionths of an
-    // inch; that is no move.
-    let advance = if advance < 1e-4 { 0.0 } else { advance };
+    let advance = if advance < SHORTEST_MOVE { 0.0 } else { advance };
     *position = start + unit * advance;
     result.advance = advance;
     result.blocked = advance < length - 1e-3;

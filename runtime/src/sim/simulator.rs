@@ -77,7 +77,7 @@ pub fn reset<R: Rng>(world: &World, body: &RobotBody, rng: &mut R, reuse: Option
     state.heading = heading;
     state.stuck = false;
     state.last_contact = None;
-    state.coverage.sweep(state.position, state.position, body.radius);
+    state.coverage.sweep(state.position, state.position, world.coverage_radius);
     state.percept = sense(world, body, state.position, state.heading, &state.boxes, false, &mut state.nearby);
     state
 }
@@ -89,6 +89,7 @@ pub fn step(world: &World, body: &RobotBody, state: &mut SimState, action: usize
         Motion::Turn(angle) => {
             state.heading = (state.heading + angle).rem_euclid(TAU);
             state.stuck = false;
+            state.coverage.forget_latest();
         }
         Motion::Forward(length) => {
             let from = state.position;
@@ -104,9 +105,9 @@ pub fn step(world: &World, body: &RobotBody, state: &mut SimState, action: usize
                 outcome.pushed_box = Some((pushed, moved.box_shift * (unit.x.abs() + unit.y.abs())));
             }
             if outcome.moved {
-                outcome.newly_covered_cells = state.coverage.sweep(from, state.position, body.radius);
+                outcome.newly_covered_cells = state.coverage.sweep(from, state.position, world.coverage_radius);
             } else {
-                state.coverage.sweep(from, from, 0.0);
+                state.coverage.forget_latest();
             }
         }
     }

@@ -21,6 +21,10 @@ pub(crate) struct WorldFile {
     pub start: StartFile,
     /// Side of the coverage grid's square cells.
     pub coverage_cell: f64,
+    /// Diameter of the disk that marks coverage cells as the robot passes; the robot's own
+    /// body when not given.
+    #[serde(default)]
+    pub coverage_footprint: Option<f64>,
     /// Side of every (square) box; [MC91]'s boxes are about one cubic foot.
     pub box_size: f64,
     #[serde(default)]
@@ -132,6 +136,11 @@ pub struct World {
     pub box_size: f32,
     pub box_starts: Vec<Point>,
     pub coverage_cell: f32,
+    /// Radius of the disk that marks coverage cells, inches. chosen: the robot's body by default.
+    /// [M97] marked the pixels under the robot's on-screen image, which its captions say
+    /// "appears much bigger than its size really is", but gives no size for it; a world can
+    /// set `coverage_footprint` to model a larger image.
+    pub coverage_radius: f32,
     /// Which statics can matter near each point, for the step loop.
     pub(crate) index: SpatialIndex,
 }
@@ -182,6 +191,10 @@ impl World {
             return Err(fail("coverage_cell".into(), "the coverage grid would exceed 50 million cells".into()));
         }
         let box_size = positive("box_size", world.box_size)?;
+        let coverage_radius = match world.coverage_footprint {
+            Some(diameter) => positive("coverage_footprint", diameter)? / 2.0,
+            None => body.radius,
+        };
         let arena = Aabb::new(Point::origin(), Point::new(width, height));
         let thickness = 12.0;
         let mut statics = vec![
@@ -269,6 +282,7 @@ impl World {
             box_size,
             box_starts,
             coverage_cell,
+            coverage_radius,
             index,
         })
     }
