@@ -18,7 +18,32 @@ pub struct RobotProfile {
     pub actions: Vec<Action>,
     pub sonar: Sonar,
     pub bump: Bump,
+    /// When STUCK goes off again; `[stuck] rule = "last_move"` when absent.
+    #[serde(default)]
+    pub stuck: Stuck,
     pub reduced_bits: Vec<ReducedBit>,
+}
+
+/// The `[stuck]` section: what STUCK reports.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stuck {
+    pub rule: StuckRule,
+}
+
+/// STUCK is [MC91]'s forward-motor current over a threshold. The studies do not say what it
+/// reads after a turn.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StuckRule {
+    /// chosen (the default): STUCK says whether the latest move was a blocked forward move, so a
+    /// turn clears it. A turn in place draws no forward current, so the sensor goes quiet. Under
+    /// this rule UNWEDGE's "+1 if not forward and not stuck" is earned by any turn.
+    #[default]
+    LastMove,
+    /// STUCK stays on through turns until a forward move succeeds: the robot "remembers" being
+    /// wedged, and UNWEDGE is rewarded only for turns that lead to a free forward move.
+    UntilForward,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -112,6 +137,17 @@ impl RobotProfile {
     pub fn from_toml(origin: &str, text: &str) -> Result<RobotProfile, ProfileError> {
         let profile: RobotProfile = toml::from_str(text)
             .map_err(|error| ProfileError { origin: origin.to_string(), message: error.to_string() })?;
+        profile.check().map_err(|message| ProfileError { origin: origin.to_string(), message })?;
+        Ok(profile)
+    }
+
+    /// Checks a profile given as a TOML document (a profile with `--set robot.KEY=VALUE`
+    /// edits applied). `origin` names it in any error.
+    pub fn from_document(origin: &str, document: toml::Table) -> Result<RobotProfile, ProfileError> {
+        let profile: RobotProfile = document.try_into().map_err(|error: toml::de::Error| ProfileError {
+            origin: origin.to_string(),
+            message: error.message().to_string(),
+        })?;
         profile.check().map_err(|message| ProfileError { origin: origin.to_string(), message })?;
         Ok(profile)
     }

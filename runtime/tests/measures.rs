@@ -1,40 +1,13 @@
 //! Whole-run measures computed by hand on tiny worlds and fixed policies.
 
-use subsume_dsl::robot::ProfileLibrary;
-use subsume_dsl::source::SourceFile;
-use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, RunOptions};
+mod common;
+
+use common::{fixed_policy, room, setup};
+use subsume_runtime::run::experiment::RunOptions;
 use subsume_runtime::run::Experiment;
 
-/// One behavior with a fixed policy, always in control.
-fn architecture(policy: &str) -> String {
-    format!(
-        "architecture fixed {{\n robot obelix\n behavior only {{\n applicable always\n policy {{ {policy} }}\n \
-         reward {{ 0 otherwise }}\n }}\n subsumption {{ only }}\n}}\n"
-    )
-}
-
 fn experiment(policy: &str, world: &str, trials: u32, steps: u32) -> Experiment {
-    let source = SourceFile::new("fixed.arch", architecture(policy));
-    let compiled = subsume_dsl::compile(&source, &ProfileLibrary::default());
-    assert!(compiled.plan.is_some(), "{:?}", compiled.diagnostics);
-    Experiment::new(ExperimentSetup {
-        plan: compiled.plan.unwrap(),
-        profile: compiled.profile.unwrap(),
-        world: NamedText { origin: "world.toml", text: world },
-        overrides: &[],
-        tables: None,
-        trials,
-        steps,
-    })
-    .unwrap()
-}
-
-/// A 10 x 10 ft room with the robot in the middle, facing +x; a 1 in coverage grid.
-fn room(extra: &str) -> String {
-    format!(
-        "name = \"room\"\nunits = \"in\"\ncoverage_cell = 1.0\nbox_size = 12.0\n{extra}\n[arena]\nwidth = 120.0\n\
-         height = 120.0\n[start]\nposition = [60.0, 60.0]\nheading = 0.0\n"
-    )
+    setup(&fixed_policy(policy), world, &[], trials, steps).unwrap()
 }
 
 #[test]

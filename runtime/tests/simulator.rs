@@ -149,6 +149,90 @@ fn a_pushed_box_moves_by_the_step_and_never_into_a_wall() {
     assert!(state.boxes[0].x + 6.0 <= 118.5 + 1e-4);
 }
 
+#[test]
+fn the_stuck_rule_decides_whether_a_turn_clears_stuck() {
+    let wall = "[[obstacles]]\ncenter = [110.0, 100.0]\nsize = [4.0, 60.0]\n";
+    let (world, body) = scene(wall);
+    let mut state = start(&world, &body);
+    assert!(step(&world, &body, &mut state, FORWARD).stuck);
+    assert!(!step(&world, &body, &mut state, LEFT45).stuck, "last_move: a turn clears STUCK");
+    let mut profile = ProfileLibrary::default().find("obelix").unwrap().unwrap();
+    profile.stuck.rule = subsume_dsl::robot::StuckRule::UntilForward;
+    let held = RobotBody::from_profile(&profile);
+    let mut state = start(&world, &held);
+    assert!(step(&world, &held, &mut state, FORWARD).stuck);
+    assert!(step(&world, &held, &mut state, LEFT45).stuck, "until_forward: STUCK stays on through a turn");
+    assert!(step(&world, &held, &mut state, LEFT45).stuck);
+    assert!(!step(&world, &held, &mut state, FORWARD).stuck, "a free forward move clears it");
+}
+
+/// A box met face-on at `degrees` from the face's normal, in a world with `contact`. The box's
+/// left face is 0.5 in ahead of the robot's rim along +x.
+fn push_at(degrees: f32, contact: &str) -> (World, RobotBody, SimState) {
+    let body = body();
+    let text = format!(
+        "name = \"face\"\nunits = \"in\"\ncoverage_cell = 2.0\nbox_size = 12.0\n{contact}\n[arena]\nwidth = 300.0\n\
+         height = 300.0\n[start]\nposition = [100.0, 100.0]\nheading = {degrees}\n[[boxes]]\ncenter = [112.5, 100.0]\n"
+    );
+    let world = World::from_toml("face.toml", &text, &body).unwrap();
+    let state = start(&world, &body);
+    (world, body, state)
+}
+
+#[test]
+fn inside_the_friction_cone_the_box_sticks_and_moves_with_the_robot() {
+    // tan(10 deg) = 0.18 is inside a cone of friction 0.4: the box goes where the robot goes.
+    let (world, body, mut state) = push_at(10.0, "[contact]\nmodel = \"slip\"\nfriction = 0.4");
+    let start_box = state.boxes[0];
+    let outcome = step(&world, &body, &mut state, FORWARD);
+    let heading = direction(10f32.to_radians());
+    // First contact after 0.5 / cos(10 deg) - SKIN of travel; the rest of the 12 in step moves the box.
+    let reach = 0.5 / 10f32.to_radians().cos() - SKIN;
+    let moved = state.boxes[0] - start_box;
+    assert!((moved - heading * (12.0 - reach)).norm() < 1e-3, "{moved:?}");
+    assert!((outcome.distance - 12.0).abs() < 1e-4);
+    let (_, manhattan) = outcome.pushed_box.unwrap();
+    assert!((manhattan - (moved.x.abs() + moved.y.abs())).abs() < 1e-4);
+}
+
+#[test]
+fn outside_the_friction_cone_the_robot_slides_along_the_face() {
+    // tan(40 deg) = 0.84 is outside a cone of friction 0.4: per inch of the robot's advance the
+    // box moves cos(40 deg) = 0.766 in along the normal (+x) and 0.4 x 0.766 = 0.306 in along
+    // the face, the way the robot slides.
+    let (world, body, mut state) = push_at(40.0, "[contact]\nmodel = \"slip\"\nfriction = 0.4");
+    let start_box = state.boxes[0];
+    let outcome = step(&world, &body, &mut state, FORWARD);
+    let along = 40f32.to_radians().cos();
+    let reach = 0.5 / along - SKIN;
+    let further = 12.0 - reach;
+    let moved = state.boxes[0] - start_box;
+    assert!((moved.x - further * along).abs() < 1e-3, "{moved:?}");
+    assert!((moved.y - further * 0.4 * along).abs() < 1e-3, "{moved:?}");
+    assert!((outcome.distance - 12.0).abs() < 1e-4, "the robot drives its full step");
+    // It slid: the box is behind the robot's path now, by 0.306 in per inch instead of 0.643.
+    assert!(moved.y < further * 40f32.to_radians().sin() - 1.0);
+    // The same push under `carried` moves the box along the heading instead.
+    let (world, body, mut state) = push_at(40.0, "[contact]\nmodel = \"carried\"");
+    step(&world, &body, &mut state, FORWARD);
+    let carried = state.boxes[0] - start_box;
+    assert!((carried - direction(40f32.to_radians()) * further).norm() < 1e-3, "{carried:?}");
+}
+
+#[test]
+fn a_slipping_robot_loses_the_box() {
+    // Pushing a box at 40 degrees off its face normal, the robot slides off its edge within a
+    // few steps; under `carried` it keeps the box for as long as it drives.
+    let count_contacts = |contact: &str| {
+        let (world, body, mut state) = push_at(40.0, contact);
+        (0..10).filter(|_| step(&world, &body, &mut state, FORWARD).touched_box.is_some()).count()
+    };
+    let slipping = count_contacts("[contact]\nmodel = \"slip\"\nfriction = 0.4");
+    let carried = count_contacts("[contact]\nmodel = \"carried\"");
+    assert!(slipping < 5, "{slipping} contacts");
+    assert_eq!(carried, 10);
+}
+
 /// The phantom push: a robot pressing a box that rests against a wall must neither move the
 /// box nor be reported as pushing it, however long it presses, at any angle of approach.
 #[test]

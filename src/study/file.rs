@@ -387,8 +387,12 @@ fn load_experiment(
             for problem in setup_problems {
                 let at = match &problem {
                     SetupProblem::Protocol(_) => located.at(&experiment.trials),
-                    SetupProblem::Override { index, .. } => located.at(&experiment.set[*index]),
-                    SetupProblem::Plan(_) | SetupProblem::Tables(_) => located.at(&experiment.id),
+                    SetupProblem::Override { index, .. } | SetupProblem::Setting { index, .. } => {
+                        located.at(&experiment.set[*index])
+                    }
+                    SetupProblem::Plan(_) | SetupProblem::Robot(_) | SetupProblem::Tables(_) => {
+                        located.at(&experiment.id)
+                    }
                     SetupProblem::World(_) => located.at(&experiment.world),
                 };
                 problems.push(format!("{at}: experiment `{id}`: {problem}"));

@@ -5,6 +5,7 @@
 
 use crate::learn::codec::StateCodec;
 use crate::run::agent::Agent;
+use crate::run::file_overrides::{self, Target};
 use crate::run::report::RunReport;
 use crate::run::tables_file::{TableLayout, TablesFile};
 use crate::run::trial::run_trials;
@@ -60,8 +61,16 @@ pub enum SetupProblem {
         source: SourceFile,
         diagnostics: Vec<Diagnostic>,
     },
+    /// World or robot override number `index` (`text`) cannot be applied.
+    Setting {
+        index: usize,
+        text: String,
+        message: String,
+    },
     /// The plan after every override is not runnable.
     Plan(String),
+    /// The robot profile after its overrides is not valid, or no longer fits the plan.
+    Robot(String),
     World(String),
     Tables(String),
 }
@@ -69,7 +78,9 @@ pub enum SetupProblem {
 impl std::fmt::Display for SetupProblem {
     fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            SetupProblem::Setting { text, message, .. } => write!(formatter, "--set {text}: {message}"),
             SetupProblem::Protocol(message)
+            | SetupProblem::Robot(message)
             | SetupProblem::Plan(message)
             | SetupProblem::World(message)
             | SetupProblem::Tables(message) => write!(formatter, "{message}"),
@@ -123,6 +134,70 @@ impl RunOutput {
     }
 }
 
+/// The profile with `--set robot.KEY=VALUE` edits, checked as a profile file would be, and
+/// required to keep the state encoding and actions the plan was compiled against.
+fn edited_profile(
+    profile: RobotProfile,
+    plan: &Plan,
+    edits: &[(usize, &String, &str)],
+) -> Result<RobotProfile, Vec<SetupProblem>> {
+    if edits.is_empty() {
+        return Ok(profile);
+    }
+    let name = profile.name.clone();
+    let mut document = toml::Table::try_from(&profile)
+        .map_err(|error| vec![SetupProblem::Robot(format!("robot `{name}`: {error}"))])?;
+    let mut problems = Vec::new();
+    for (index, text, edit) in edits {
+        if let Err(message) = file_overrides::apply(&mut document, edit) {
+            problems.push(SetupProblem::Setting { index: *index, text: text.to_string(), message });
+        }
+    }
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let listed: Vec<String> = edits.iter().map(|(_, text, _)| format!("--set {text}")).collect();
+    let origin = format!("`{name}` after {}", listed.join(" "));
+    let edited =
+        RobotProfile::from_document(&origin, document).map_err(|error| vec![SetupProblem::Robot(error.to_string())])?;
+    let bits: Vec<String> = (0..edited.state_bit_count()).map(|bit| edited.bit_name(bit)).collect();
+    let actions: Vec<String> = edited.actions.iter().map(|action| action.name.clone()).collect();
+    if bits != plan.state_bits || actions != plan.actions || edited.forward_action_index() != plan.forward_action {
+        return Err(vec![SetupProblem::Robot(format!(
+            "robot `{name}`: these overrides change the state bits or actions the architecture was compiled \
+             against; write a profile file with the change instead"
+        ))]);
+    }
+    Ok(edited)
+}
+
+/// The world with `--set world.KEY=VALUE` edits, checked as the world file would be; `None`
+/// when an edit itself could not be applied (reported into `problems`).
+fn edited_world(
+    world: NamedText,
+    edits: &[(usize, &String, &str)],
+    body: &RobotBody,
+    problems: &mut Vec<SetupProblem>,
+) -> Result<Option<World>, String> {
+    let mut document: toml::Table = match toml::from_str(world.text) {
+        Ok(document) => document,
+        // The file itself is broken: report it as the file would be reported.
+        Err(_) => return World::from_toml(world.origin, world.text, body).map(Some).map_err(|error| error.to_string()),
+    };
+    let before = problems.len();
+    for (index, text, edit) in edits {
+        if let Err(message) = file_overrides::apply(&mut document, edit) {
+            problems.push(SetupProblem::Setting { index: *index, text: text.to_string(), message });
+        }
+    }
+    if problems.len() > before {
+        return Ok(None);
+    }
+    let listed: Vec<String> = edits.iter().map(|(_, text, _)| format!("--set {text}")).collect();
+    let origin = format!("{} after {}", world.origin, listed.join(" "));
+    World::from_document(&origin, document, body).map(Some).map_err(|error| error.to_string())
+}
+
 impl Experiment {
     /// Checks a setup: counts, every override (in order), the resulting plan, the world against
     /// the robot's body, the table file against the plan. Every problem found is returned.
@@ -135,8 +210,25 @@ impl Experiment {
             )));
         }
         let mut plan = setup.plan;
-        let profile = setup.profile;
+        let mut edits = (Vec::new(), Vec::new());
+        let mut plan_overrides = Vec::new();
         for (index, text) in setup.overrides.iter().enumerate() {
+            match file_overrides::target_of(text) {
+                (Target::World, edit) => edits.0.push((index, text, edit)),
+                (Target::Robot, edit) => edits.1.push((index, text, edit)),
+                (Target::Plan, _) => plan_overrides.push((index, text)),
+            }
+        }
+        let (world_edits, robot_edits) = edits;
+        // A profile whose edits fail is reported, and the rest is checked against the original.
+        let profile = match edited_profile(setup.profile.clone(), &plan, &robot_edits) {
+            Ok(profile) => profile,
+            Err(mut found) => {
+                problems.append(&mut found);
+                setup.profile
+            }
+        };
+        for (index, text) in plan_overrides {
             if let Err((source, diagnostics)) = apply_override(&mut plan, text, Some(&profile)) {
                 problems.push(SetupProblem::Override { index, source, diagnostics });
             }
@@ -146,13 +238,15 @@ impl Experiment {
         }
         let body = RobotBody::from_profile(&profile);
         let codec = StateCodec::from_profile(&profile);
-        let world = match World::from_toml(setup.world.origin, setup.world.text, &body) {
-            Ok(world) => Some(world),
-            Err(error) => {
-                problems.push(SetupProblem::World(error.to_string()));
-                None
-            }
+        let world = if world_edits.is_empty() {
+            World::from_toml(setup.world.origin, setup.world.text, &body).map(Some).map_err(|error| error.to_string())
+        } else {
+            edited_world(setup.world, &world_edits, &body, &mut problems)
         };
+        let world = world.unwrap_or_else(|message| {
+            problems.push(SetupProblem::World(message));
+            None
+        });
         let tables = match setup.tables {
             None => None,
             Some(file) => {

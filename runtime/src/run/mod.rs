@@ -6,6 +6,7 @@
 pub mod agent;
 pub mod arbitration;
 pub mod experiment;
+mod file_overrides;
 pub mod measures;
 pub mod predicate;
 pub mod report;

@@ -2,7 +2,7 @@
 //! and radians. The simulator sees this, never the language.
 
 use crate::sim::geometry::{direction, Vector};
-use subsume_dsl::robot::RobotProfile;
+use subsume_dsl::robot::{RobotProfile, StuckRule};
 
 #[derive(Debug, Clone)]
 pub struct RobotBody {
@@ -20,6 +20,8 @@ pub struct RobotBody {
     pub(crate) bump_edge_units: [Vector; 2],
     pub bump_bit: u32,
     pub stuck_bit: u32,
+    /// STUCK stays on through turns until a forward move succeeds (the profile's `[stuck]`).
+    pub(crate) stuck_held_through_turns: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,6 +48,7 @@ impl RobotBody {
         let cone_half = (profile.sonar.cone_deg as f32 / 2.0).to_radians();
         let bump_half = (profile.bump.half_angle_deg as f32).to_radians();
         RobotBody {
+            stuck_held_through_turns: profile.stuck.rule == StuckRule::UntilForward,
             radius: profile.body.radius_in as f32,
             actions: profile
                 .actions

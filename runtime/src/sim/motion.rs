@@ -1,12 +1,15 @@
 //! Motion: turning in place, and the forward move that may push one box.
 //!
 //! A forward move sweeps the robot's disk along its heading. If the first thing it meets is a
-//! box, the box is pushed along the heading by translation (boxes never rotate) until it meets
-//! a wall, an obstacle or another box; boxes do not push boxes. The move is blocked (STUCK)
-//! when the robot ends short of the full step.
+//! box, the box is pushed by translation (boxes never rotate), as the world's contact model
+//! says ([`BoxContact`]), until it meets a wall, an obstacle or another box; boxes do not push
+//! boxes. The robot always drives along its heading; the move is blocked (STUCK) when it ends
+//! short of the full step.
 
-use crate::sim::geometry::{direction, disk_sweep, rectangle_sweep, Point};
-use crate::sim::world::World;
+use crate::sim::geometry::{direction, disk_sweep, point_distance, rectangle_sweep, Point, Vector};
+use crate::sim::world::{BoxContact, World};
+use parry2d::math::Isometry;
+use parry2d::shape::{Ball, Cuboid};
 
 /// Gap kept between surfaces that stop against each other, so that float rounding can never
 /// make them overlap. A hundredth of an inch is far below anything a sensor resolves.
@@ -25,8 +28,46 @@ pub(crate) struct ForwardMove {
     pub(crate) blocked: bool,
     /// The box the robot came into contact with, if any.
     pub(crate) touched_box: Option<usize>,
-    /// How far that box was pushed (zero if it did not move).
-    pub(crate) box_shift: f32,
+    /// How the pushed box moved (zero if it did not).
+    pub(crate) box_shift: Vector,
+}
+
+/// The way a box moves per unit of the robot's further advance, once the robot touches it at
+/// `contact` (the robot's centre at first contact) while driving along `unit`.
+fn box_motion(
+    contact_model: BoxContact,
+    box_shape: &parry2d::bounding_volume::Aabb,
+    contact: Point,
+    unit: Vector,
+    radius: f32,
+) -> Vector {
+    let BoxContact::Slip { friction } = contact_model else { return unit };
+    // The contact normal from parry's contact query between the robot's disk and the box.
+    let normal = parry2d::query::contact(
+        &Isometry::translation(contact.x, contact.y),
+        &Ball::new(radius),
+        &Isometry::translation(box_shape.center().x, box_shape.center().y),
+        &Cuboid::new(box_shape.half_extents()),
+        2.0 * SKIN,
+    )
+    .ok()
+    .flatten()
+    .map(|found| found.normal1.into_inner());
+    let Some(normal) = normal else { return unit };
+    let along = unit.dot(&normal);
+    if along <= 0.0 {
+        // Grazing the box without pressing into it: nothing to push.
+        return Vector::zeros();
+    }
+    let tangent = unit - normal * along;
+    let sideways = tangent.norm();
+    if sideways <= friction * along {
+        // Inside the friction cone: the box sticks to the robot.
+        return unit;
+    }
+    // Outside it: the robot slides along the face; the box goes along the cone's edge, as far
+    // along the normal as the robot advances into it.
+    (normal + tangent / sideways * friction) * along
 }
 
 /// Moves the robot (and maybe one box) forward by up to `length`. `boxes` is updated in place.
@@ -79,29 +120,48 @@ pub(crate) fn forward(
             let reach = (contact - SKIN).max(0.0);
             let wanted = length - reach;
             let box_shape = world.box_shape(boxes[pushed]);
-            let mut box_free = wanted;
-            for index in world.index.near(boxes[pushed]) {
-                if let Some(t) = rectangle_sweep(&box_shape, &world.statics[*index as usize], unit, wanted) {
-                    box_free = box_free.min((t - SKIN).max(0.0));
-                }
-            }
-            for (other, center) in boxes.iter().enumerate() {
-                if other != pushed {
-                    if let Some(t) = rectangle_sweep(&box_shape, &world.box_shape(*center), unit, wanted) {
+            let per_advance = box_motion(world.contact, &box_shape, start + unit * reach, unit, radius);
+            let speed = per_advance.norm();
+            // How far the robot can go on before the box it pushes meets something.
+            let mut further = free.min(length) - reach;
+            if speed > 0.0 {
+                let heading = per_advance / speed;
+                let mut box_free = wanted * speed;
+                for index in world.index.near(boxes[pushed]) {
+                    if let Some(t) = rectangle_sweep(&box_shape, &world.statics[*index as usize], heading, box_free) {
                         box_free = box_free.min((t - SKIN).max(0.0));
                     }
                 }
+                for (other, center) in boxes.iter().enumerate() {
+                    if other != pushed {
+                        if let Some(t) = rectangle_sweep(&box_shape, &world.box_shape(*center), heading, box_free) {
+                            box_free = box_free.min((t - SKIN).max(0.0));
+                        }
+                    }
+                }
+                // A box pinned against something does not creep: it moves a real distance or
+                // not at all, and the robot behind it stops where the box stops.
+                let box_free = if box_free < SHORTEST_MOVE { 0.0 } else { box_free };
+                further = further.min(box_free / speed);
             }
-            // A box pinned against something does not creep: it moves a real distance or not at
-            // all, and the robot behind it stops where the box stops.
-            let box_free = if box_free < SHORTEST_MOVE { 0.0 } else { box_free };
-            let advance = free.min(reach + box_free);
-            let shift = (advance - reach).max(0.0);
-            let shift = if shift < SHORTEST_MOVE { 0.0 } else { shift };
-            boxes[pushed] += unit * shift;
+            let mut shift = per_advance * further;
+            if shift.norm() < SHORTEST_MOVE {
+                shift = Vector::zeros();
+                if speed > 0.0 {
+                    further = 0.0;
+                }
+            }
+            // The robot slides along the face, never into the box: should rounding at a corner
+            // bring its disk into the moved box, it stops at the contact instead.
+            let moved_box = world.box_shape(boxes[pushed] + shift);
+            if point_distance(&moved_box, start + unit * (reach + further)) < radius {
+                shift = Vector::zeros();
+                further = 0.0;
+            }
+            boxes[pushed] += shift;
             result.touched_box = Some(pushed);
             result.box_shift = shift;
-            reach + shift
+            reach + further
         }
         _ => free,
     };

@@ -4,7 +4,7 @@
 
 use crate::sim::body::{Motion, RobotBody};
 use crate::sim::coverage::CoverageGrid;
-use crate::sim::geometry::{direction, Point};
+use crate::sim::geometry::{Point, Vector};
 use crate::sim::motion::forward;
 use crate::sim::sensors::{sense, Percept};
 use crate::sim::world::{StartHeading, World};
@@ -88,7 +88,7 @@ pub fn step(world: &World, body: &RobotBody, state: &mut SimState, action: usize
     match body.actions.get(action).copied().unwrap_or(Motion::Turn(0.0)) {
         Motion::Turn(angle) => {
             state.heading = (state.heading + angle).rem_euclid(TAU);
-            state.stuck = false;
+            state.stuck = state.stuck && body.stuck_held_through_turns;
             state.coverage.forget_latest();
         }
         Motion::Forward(length) => {
@@ -100,9 +100,9 @@ pub fn step(world: &World, body: &RobotBody, state: &mut SimState, action: usize
             outcome.touched_box = moved.touched_box;
             outcome.new_touch = moved.touched_box.is_some() && moved.touched_box != state.last_contact;
             state.last_contact = moved.touched_box;
-            if let (Some(pushed), true) = (moved.touched_box, moved.box_shift > 0.0) {
-                let unit = direction(state.heading);
-                outcome.pushed_box = Some((pushed, moved.box_shift * (unit.x.abs() + unit.y.abs())));
+            if let (Some(pushed), true) = (moved.touched_box, moved.box_shift != Vector::zeros()) {
+                // [M97] measures box travel in Manhattan distance.
+                outcome.pushed_box = Some((pushed, moved.box_shift.x.abs() + moved.box_shift.y.abs()));
             }
             if outcome.moved {
                 outcome.newly_covered_cells = state.coverage.sweep(from, state.position, world.coverage_radius);

@@ -27,6 +27,9 @@ pub(crate) struct WorldFile {
     pub coverage_footprint: Option<f64>,
     /// Side of every (square) box; [MC91]'s boxes are about one cubic foot.
     pub box_size: f64,
+    /// How boxes respond to the robot; the default contact model when absent.
+    #[serde(default)]
+    pub contact: Option<ContactFile>,
     #[serde(default)]
     pub obstacles: Vec<ObstacleFile>,
     #[serde(default)]
@@ -59,6 +62,41 @@ pub(crate) struct ArenaFile {
     pub width: f64,
     pub height: f64,
 }
+
+/// The `[contact]` section: `model = "slip" | "carried"`, and `friction` for `slip`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ContactFile {
+    pub model: ContactModelWord,
+    #[serde(default)]
+    pub friction: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum ContactModelWord {
+    Slip,
+    Carried,
+}
+
+/// How a pushed box moves. Boxes only translate in both readings ([M97]: "boxes are only
+/// allowed to move translationally").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BoxContact {
+    /// The box moves with the robot along the robot's heading and never slips off it: contact,
+    /// once made, is kept for as long as the robot drives forward.
+    Carried,
+    /// Coulomb contact between the robot's rim and the box. When the heading lies inside the
+    /// friction cone around the contact normal (|tangential| <= friction x normal) the box sticks
+    /// and moves with the robot; outside it, the box is pushed along the cone's edge, as far
+    /// along the normal as the robot advances, and the robot slides along the face, so that it
+    /// can lose the box.
+    Slip { friction: f32 },
+}
+
+/// chosen: friction 0.4 between the robot's bumper and a box, from the middle of the range
+/// usually given for plastic on cardboard (about 0.3 to 0.5); it is not fitted to any result.
+pub const DEFAULT_FRICTION: f64 = 0.4;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -141,6 +179,8 @@ pub struct World {
     /// "appears much bigger than its size really is", but gives no size for it; a world can
     /// set `coverage_footprint` to model a larger image.
     pub coverage_radius: f32,
+    /// How pushed boxes move.
+    pub contact: BoxContact,
     /// Which statics can matter near each point, for the step loop.
     pub(crate) index: SpatialIndex,
 }
@@ -162,6 +202,17 @@ impl World {
         let parsed: WorldFile = toml::from_str(text).map_err(|error| WorldError {
             file: file.to_string(),
             field: error.span().map(|span| field_at(text, span.start)).unwrap_or_default(),
+            message: error.message().to_string(),
+        })?;
+        World::from_file(file, &parsed, body)
+    }
+
+    /// Checks a world given as a TOML document (a world file with `--set world.KEY=VALUE`
+    /// edits applied). `file` names the source in errors.
+    pub(crate) fn from_document(file: &str, document: toml::Table, body: &RobotBody) -> Result<World, WorldError> {
+        let parsed: WorldFile = document.try_into().map_err(|error: toml::de::Error| WorldError {
+            file: file.to_string(),
+            field: String::new(),
             message: error.message().to_string(),
         })?;
         World::from_file(file, &parsed, body)
@@ -194,6 +245,31 @@ impl World {
         let coverage_radius = match world.coverage_footprint {
             Some(diameter) => positive("coverage_footprint", diameter)? / 2.0,
             None => body.radius,
+        };
+        let contact = match &world.contact {
+            // chosen: `slip` is the default reading. [M97] designs ALIGN for the moment the robot
+            // "should lose contact with the box" and reports ALIGN active 5% of the time; under
+            // `carried` contact is never lost and ALIGN is dead (0.02% of moves). [MC91]'s boxes
+            // also slip off a robot that does not push through their centre; [M97]'s boxes only
+            // translate, so the box translates here.
+            None => BoxContact::Slip { friction: DEFAULT_FRICTION as f32 },
+            Some(ContactFile { model: ContactModelWord::Carried, friction: None }) => BoxContact::Carried,
+            Some(ContactFile { model: ContactModelWord::Carried, friction: Some(_) }) => {
+                return Err(fail(
+                    "contact.friction".into(),
+                    "friction applies to `model = \"slip\"` only; remove it or choose `slip`".into(),
+                ))
+            }
+            Some(ContactFile { model: ContactModelWord::Slip, friction }) => {
+                let friction = friction.unwrap_or(DEFAULT_FRICTION);
+                if !(friction.is_finite() && (0.0..=100.0).contains(&friction)) {
+                    return Err(fail(
+                        "contact.friction".into(),
+                        format!("expected a friction coefficient from 0 to 100, found {friction}"),
+                    ));
+                }
+                BoxContact::Slip { friction: friction as f32 }
+            }
         };
         let arena = Aabb::new(Point::origin(), Point::new(width, height));
         let thickness = 12.0;
@@ -283,6 +359,7 @@ impl World {
             box_starts,
             coverage_cell,
             coverage_radius,
+            contact,
             index,
         })
     }
