@@ -29,7 +29,7 @@ pub fn plan_text(plan: &Plan) -> String {
             Control::Learned(learner) => {
                 let _ = writeln!(
                     out,
-                    "  learner: method {}, beta {}, gamma {}, explore {}, generalize {}, backup {}, table {}, spread {}",
+                    "  learner: method {}, beta {}, gamma {}, explore {}, generalize {}, backup {}, table {}, spread {}, percolate {}",
                     method_text(&learner.method),
                     learner.beta,
                     learner.gamma,
@@ -43,6 +43,10 @@ pub fn plan_text(plan: &Plan) -> String {
                     match learner.spread {
                         Spread::All => "all",
                         Spread::Existing => "existing",
+                    },
+                    match learner.percolate {
+                        Percolate::Own => "own",
+                        Percolate::Across => "across",
                     }
                 );
             }

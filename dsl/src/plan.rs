@@ -71,6 +71,8 @@ pub struct LearnerSettings {
     pub table: TableStorage,
     /// Which similar states an update spreads to.
     pub spread: Spread,
+    /// Whose earlier moves an update's reward percolates to.
+    pub percolate: Percolate,
 }
 
 impl Default for LearnerSettings {
@@ -84,7 +86,11 @@ impl Default for LearnerSettings {
             generalize: Generalize::None,
             backup: 0,
             table: TableStorage::Dense,
-            spread: Spread::All,
+            // chosen: [M97] updates "the other sensor states in the same table" whose bits differ
+            // by k or less, its tables being B+ trees that hold only states written so far; its
+            // entries per state reached never exceed about 4, which only this reading gives.
+            spread: Spread::Existing,
+            percolate: Percolate::Own,
         }
     }
 }
@@ -110,6 +116,19 @@ pub enum Generalize {
 pub enum Spread {
     All,
     Existing,
+}
+
+/// Where reward percolation (`backup = d`) reaches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Percolate {
+    /// The behavior's own previous `d` moves are replayed, newest first, as one-step updates
+    /// with their own rewards, whenever they were made (other behaviors' moves in between do not
+    /// cut the chain).
+    Own,
+    /// The update's temporal-difference error reaches the robot's previous `d` moves, whichever
+    /// behavior made them, discounted by gamma per move, in the maker's table: [M97] Section 7
+    /// has "the past actions ... summarily punished" after another behavior takes over.
+    Across,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -3,7 +3,9 @@
 mod common;
 
 use common::{fixed_policy, room, setup};
-use subsume_runtime::run::experiment::RunOptions;
+use subsume_dsl::robot::ProfileLibrary;
+use subsume_dsl::source::SourceFile;
+use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, RunOptions};
 use subsume_runtime::run::Experiment;
 
 fn experiment(policy: &str, world: &str, trials: u32, steps: u32) -> Experiment {
@@ -47,4 +49,39 @@ fn a_turn_covers_nothing_new_in_the_trace() {
     cells.sort_unstable();
     cells.dedup();
     assert_eq!(cells.len(), listed, "the trace lists a cell twice");
+}
+
+#[test]
+fn a_transfer_run_counts_only_states_its_loaded_tables_lack() {
+    let architecture = "architecture learner {\n robot obelix\n behavior only {\n applicable always\n \
+                        reward { 1 if forward\n 0 otherwise }\n }\n subsumption { only }\n}\n";
+    let fresh = setup(architecture, &room(""), &[], 1, 40).unwrap();
+    let seen = fresh.run(1, RunOptions::default()).report.behaviors["only"].states_reached;
+    assert!(seen > 0);
+    // Tables that hold a row for every reachable state (3^8 x 2 x 2): nothing the run meets is new.
+    let plan = fresh.plan();
+    let rows: Vec<String> = (0..26_244).map(|key| format!("[{key}, [1.0, 0.0, 0.0, 0.0, 0.0]]")).collect();
+    let tables = format!(
+        "{{\"format\": \"subsume-tables\", \"version\": 1, \"architecture\": \"learner\", \"robot\": \"obelix\", \
+         \"state_bits\": {}, \"behaviors\": [{{\"name\": \"only\", \"encoding\": \"dense-states\", \"actions\": 5, \
+         \"rows\": [{}]}}]}}",
+        serde_json::to_string(&plan.state_bits).unwrap(),
+        rows.join(", ")
+    );
+    let source = SourceFile::new("learner.arch", architecture);
+    let compiled = subsume_dsl::compile(&source, &ProfileLibrary::default());
+    let world = room("");
+    let transfer = Experiment::new(ExperimentSetup {
+        plan: compiled.plan.unwrap(),
+        profile: compiled.profile.unwrap(),
+        world: NamedText { origin: "world.toml", text: &world },
+        overrides: &[],
+        tables: Some(NamedText { origin: "all.json", text: &tables }),
+        trials: 1,
+        steps: 40,
+    })
+    .unwrap();
+    let report = transfer.run(1, RunOptions::default()).report;
+    assert!(report.tables_loaded);
+    assert_eq!(report.behaviors["only"].states_reached, 0, "every state was in the loaded tables");
 }

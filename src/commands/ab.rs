@@ -116,6 +116,7 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
             claim: measure.clone(),
             source: "ab".into(),
             measure,
+            relative_to: None,
             a: "A".into(),
             b: "B".into(),
             expect: Expectation::AAhead,

@@ -57,6 +57,13 @@ struct FigureFile {
     published: f64,
     #[serde(default)]
     source: String,
+    /// `false` for a published figure that the published definitions cannot produce.
+    #[serde(default = "yes")]
+    reproducible: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Debug, Deserialize)]
@@ -65,6 +72,9 @@ struct ComparisonFile {
     claim: String,
     source: String,
     measure: Spanned<String>,
+    /// Compare `measure` minus this measure, per seed, instead of `measure` itself.
+    #[serde(default)]
+    relative_to: Option<Spanned<String>>,
     a: Spanned<String>,
     b: Spanned<String>,
     expect: Expectation,
@@ -132,6 +142,14 @@ pub struct Figure {
     pub measure: String,
     pub published: f64,
     pub source: String,
+    /// A published figure that the published definitions cannot produce (a zero-reward share of
+    /// a reward table without a zero case): shown, never compared.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub reproducible: bool,
+}
+
+fn is_true(value: &bool) -> bool {
+    *value
 }
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -139,6 +157,9 @@ pub struct Comparison {
     pub claim: String,
     pub source: String,
     pub measure: String,
+    /// When set, each arm's value per seed is `measure` minus this measure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relative_to: Option<String>,
     pub a: String,
     pub b: String,
     pub expect: Expectation,
@@ -247,6 +268,7 @@ pub fn load_study_text(origin: Origin, text: &str) -> Result<Study, String> {
                 measure: figure.measure.get_ref().clone(),
                 published: figure.published,
                 source: figure.source.clone(),
+                reproducible: figure.reproducible,
             });
         }
     }
@@ -256,10 +278,15 @@ pub fn load_study_text(origin: Origin, text: &str) -> Result<Study, String> {
         if let (Some(a), Some(b)) = (a, b) {
             check_measure(a, &comparison.measure, &mut problems);
             check_measure(b, &comparison.measure, &mut problems);
+            if let Some(relative) = &comparison.relative_to {
+                check_measure(a, relative, &mut problems);
+                check_measure(b, relative, &mut problems);
+            }
             comparisons.push(Comparison {
                 claim: comparison.claim.clone(),
                 source: comparison.source.clone(),
                 measure: comparison.measure.get_ref().clone(),
+                relative_to: comparison.relative_to.as_ref().map(|relative| relative.get_ref().clone()),
                 a: comparison.a.get_ref().clone(),
                 b: comparison.b.get_ref().clone(),
                 expect: comparison.expect,

@@ -146,6 +146,7 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns]) -> Result<S
             FigureResult {
                 figure: figure.clone(),
                 published_within_ci: ours
+                    .filter(|_| figure.reproducible)
                     .map(|ours| ours.ci95[0] <= figure.published && figure.published <= ours.ci95[1]),
                 ours,
             }
@@ -155,8 +156,17 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns]) -> Result<S
         .comparisons
         .iter()
         .map(|comparison| {
-            let a = values_by_seed(&runs, &comparison.a, &comparison.measure);
-            let b = values_by_seed(&runs, &comparison.b, &comparison.measure);
+            let compared = |experiment: &str| {
+                let values = values_by_seed(&runs, experiment, &comparison.measure);
+                match &comparison.relative_to {
+                    None => values,
+                    Some(relative) => {
+                        let base = values_by_seed(&runs, experiment, relative);
+                        values.into_iter().filter_map(|(seed, x)| base.get(&seed).map(|y| (seed, x - y))).collect()
+                    }
+                }
+            };
+            let (a, b) = (compared(&comparison.a), compared(&comparison.b));
             // Pair by seed: seed i gave both arms the same starts.
             let paired: Vec<(f64, f64)> = a.iter().filter_map(|(seed, x)| b.get(seed).map(|y| (*x, *y))).collect();
             let (xs, ys): (Vec<f64>, Vec<f64>) = paired.into_iter().unzip();

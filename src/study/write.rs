@@ -70,6 +70,7 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
             }
             let ours = figure.ours.as_ref().map_or("-".to_string(), format_estimate);
             let inside = match figure.published_within_ci {
+                _ if !figure.figure.reproducible => "not reproducible from the published definitions",
                 Some(true) => "yes",
                 Some(false) => "no",
                 None => "-",
@@ -89,12 +90,16 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
                 "\n### Published comparisons\n\n| claim | measure | A | B | A - B (95% CI) | P(A beats B) | verdict | holds |\n|---|---|---|---|---|---|---|---|"
             );
             for comparison in &summary.comparisons {
+                let measure = match &comparison.comparison.relative_to {
+                    None => comparison.comparison.measure.clone(),
+                    Some(relative) => format!("{} - {relative}", comparison.comparison.measure),
+                };
                 let _ = writeln!(
                     out,
                     "| {} ({}) | `{}` | `{}`: {} | `{}`: {} | {} | {:.2} | {} | {} |",
                     comparison.comparison.claim,
                     comparison.comparison.source,
-                    comparison.comparison.measure,
+                    measure,
                     comparison.comparison.a,
                     format_estimate(&comparison.a_estimate),
                     comparison.comparison.b,

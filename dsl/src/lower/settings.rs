@@ -4,7 +4,7 @@
 
 use crate::ast::{self, Name, Value};
 use crate::diagnostic::{Code, Diagnostic};
-use crate::plan::{Generalize, LearnerSettings, Method, Spread, TableStorage};
+use crate::plan::{Generalize, LearnerSettings, Method, Percolate, Spread, TableStorage};
 use crate::robot::RobotProfile;
 use crate::source::Span;
 use crate::suggest::did_you_mean;
@@ -20,6 +20,7 @@ pub(crate) enum LearnerSetting {
     Backup(u32),
     Table(TableStorage),
     Spread(Spread),
+    Percolate(Percolate),
 }
 
 type ReadField = for<'a, 'b> fn(&mut SettingReader<'a>, &'b Value) -> Option<LearnerSetting>;
@@ -34,6 +35,7 @@ const LEARNER_FIELDS: &[(&str, ReadField)] = &[
     ("backup", |reader, value| reader.whole(value, "backup", 0, 64).map(LearnerSetting::Backup)),
     ("table", |reader, value| reader.table(value).map(LearnerSetting::Table)),
     ("spread", |reader, value| reader.spread(value).map(LearnerSetting::Spread)),
+    ("percolate", |reader, value| reader.percolate(value).map(LearnerSetting::Percolate)),
 ];
 
 impl LearnerSetting {
@@ -47,6 +49,7 @@ impl LearnerSetting {
             LearnerSetting::Backup(backup) => settings.backup = *backup,
             LearnerSetting::Table(table) => settings.table = *table,
             LearnerSetting::Spread(spread) => settings.spread = *spread,
+            LearnerSetting::Percolate(percolate) => settings.percolate = *percolate,
         }
     }
 }
@@ -344,6 +347,13 @@ impl<'a> SettingReader<'a> {
         let choices = [("all", Spread::All), ("existing", Spread::Existing)];
         let hint = "choices: `all` (every similar state), `existing` (only states already updated)";
         self.word_choice(value, &choices, "spread", hint)
+    }
+
+    fn percolate(&mut self, value: &Value) -> Option<Percolate> {
+        let choices = [("own", Percolate::Own), ("across", Percolate::Across)];
+        let hint =
+            "choices: `own` (the behavior's own earlier moves), `across` (the robot's, whichever behavior made them)";
+        self.word_choice(value, &choices, "percolation", hint)
     }
 
     /// A setting whose value is one word out of a few; anything else is reported with the

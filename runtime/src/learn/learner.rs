@@ -7,7 +7,7 @@ use crate::learn::clustering::{Cluster, Clustering};
 use crate::learn::codec::StateCodec;
 use crate::learn::table::{QTable, Row, MAX_ACTIONS};
 use serde::{Deserialize, Serialize};
-use subsume_dsl::plan::{Generalize, LearnerSettings, Method, Spread, TableStorage};
+use subsume_dsl::plan::{Generalize, LearnerSettings, Method, Percolate, Spread, TableStorage};
 
 /// One move of a behavior: state, action, reward, next state (raw percept bits).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -228,10 +228,12 @@ impl Learner {
         best
     }
 
-    /// Learns from one move: the one-step update with structural spread, then percolation of
-    /// the new values back over the behavior's previous `backup` moves (each replayed as a plain
-    /// one-step update, newest first, so a reward reaches `backup` moves into the past).
-    pub(crate) fn learn(&mut self, codec: &StateCodec, transition: Transition) {
+    /// Learns from one move: the one-step update with structural spread, then, with `percolate
+    /// = own`, percolation of the new values back over the behavior's previous `backup` moves
+    /// (each replayed as a plain one-step update, newest first, so a reward reaches `backup`
+    /// moves into the past). Returns the update's temporal-difference error, which the agent
+    /// carries to other behaviors' moves under `percolate = across`.
+    pub(crate) fn learn(&mut self, codec: &StateCodec, transition: Transition) -> f32 {
         let (beta, gamma) = (self.settings.beta as f32, self.settings.gamma as f32);
         // Table keys are computed once per move and kept with it for the percolation replays.
         let keyed = match &self.model {
@@ -242,14 +244,45 @@ impl Learner {
             },
             Model::Clusters(_) => Keyed { transition, state_key: None, next_key: None },
         };
+        let error = self.target(&keyed, gamma) - self.value(codec, &keyed);
         self.update(codec, keyed, beta, gamma, true);
         let depth = self.settings.backup as usize;
-        if depth > 0 {
+        if depth > 0 && self.settings.percolate == Percolate::Own {
             for index in (0..self.recent.len).rev() {
                 let earlier = self.recent.moves[index];
                 self.update(codec, earlier, beta, gamma, false);
             }
             self.recent.push(keyed, depth);
+        }
+        error
+    }
+
+    /// Q(state, action) of a keyed move, before its update.
+    fn value(&self, codec: &StateCodec, keyed: &Keyed) -> f32 {
+        match (&self.model, keyed.state_key) {
+            (Model::Table { table, .. }, Some(key)) => table.row(key)[keyed.transition.action],
+            (Model::Table { .. }, None) => 0.0,
+            (Model::Clusters(_), _) => self.values(codec, keyed.transition.state)[keyed.transition.action],
+        }
+    }
+
+    /// Adds `amount` to Q(state, action) alone, without spread: another behavior's update
+    /// percolating into this table (`percolate = across`). Clusters take it as a one-step update
+    /// of rate 1 towards their estimate plus `amount`.
+    pub(crate) fn shift(&mut self, codec: &StateCodec, state: u32, action: usize, amount: f32) {
+        match &mut self.model {
+            Model::Table { table, keying } => {
+                let Some(key) = key_of(codec, keying, state) else { return };
+                let current = table.row(key)[action];
+                table.nudge(key, action, current + amount, 1.0);
+                if let Some(word) = self.updated.get_mut(key as usize / 64) {
+                    *word |= 1 << (key % 64);
+                }
+            }
+            Model::Clusters(clusters) => {
+                let current = clusters.value(state, action);
+                clusters.learn(state, action, current + amount, 1.0);
+            }
         }
     }
 
@@ -366,7 +399,8 @@ mod tests {
     }
 
     fn settings(generalize: Generalize, backup: u32) -> LearnerSettings {
-        LearnerSettings { beta: 0.5, gamma: 0.9, generalize, backup, ..LearnerSettings::default() }
+        // Spread to every neighbour, so that each neighbour's update can be checked by hand.
+        LearnerSettings { beta: 0.5, gamma: 0.9, generalize, backup, spread: Spread::All, ..LearnerSettings::default() }
     }
 
     #[test]

@@ -8,7 +8,7 @@ use crate::learn::learner::{Learner, Transition};
 use crate::run::arbitration::Arbiter;
 use crate::run::predicate::{Compiled, Moment3};
 use rand::Rng;
-use subsume_dsl::plan::{Control, Plan};
+use subsume_dsl::plan::{Control, Percolate, Plan};
 
 #[derive(Debug, Clone)]
 pub struct Agent {
@@ -23,6 +23,46 @@ pub struct Agent {
     actions: usize,
     /// Moves since the behavior in control last moved forward unobstructed, for stall limits.
     without_forward: u32,
+    /// The robot's latest moves, whoever made them, for `percolate = across`.
+    recent: RobotMoves,
+}
+
+/// One move of the robot: the behavior in control (`None` when none was), state and action.
+#[derive(Debug, Clone, Copy, Default)]
+struct RobotMove {
+    behavior: Option<usize>,
+    state: u32,
+    action: usize,
+}
+
+/// The robot's last moves in a ring (no allocation or copying per move). Kept only when some
+/// behavior percolates across behaviors.
+#[derive(Debug, Clone)]
+struct RobotMoves {
+    kept: bool,
+    moves: [RobotMove; 64],
+    /// Where the newest move is.
+    newest: usize,
+    len: usize,
+}
+
+impl RobotMoves {
+    fn new(kept: bool) -> RobotMoves {
+        RobotMoves { kept, moves: [RobotMove::default(); 64], newest: 0, len: 0 }
+    }
+
+    fn push(&mut self, latest: RobotMove) {
+        if self.kept {
+            self.newest = (self.newest + self.moves.len() - 1) % self.moves.len();
+            self.moves[self.newest] = latest;
+            self.len = (self.len + 1).min(self.moves.len());
+        }
+    }
+
+    /// The `k`-th latest move, 0 the newest.
+    fn back(&self, k: usize) -> RobotMove {
+        self.moves[(self.newest + k) % self.moves.len()]
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -95,6 +135,9 @@ impl Agent {
             forward: plan.forward_action,
             actions,
             without_forward: 0,
+            recent: RobotMoves::new(plan.behaviors.iter().any(|behavior| {
+                matches!(&behavior.control, Control::Learned(settings) if settings.percolate == Percolate::Across)
+            })),
         }
     }
 
@@ -103,6 +146,7 @@ impl Agent {
     pub(crate) fn begin_trial(&mut self) {
         self.arbiter.reset();
         self.without_forward = 0;
+        self.recent.len = 0;
         for behavior in &mut self.behaviors {
             if let Controller::Learned(learner) = &mut behavior.controller {
                 learner.end_trial();
@@ -138,13 +182,40 @@ impl Agent {
         } else {
             self.without_forward += 1;
         }
-        let behavior = decision.active?;
+        let latest = RobotMove { behavior: decision.active, state: next.before, action: decision.action };
+        let Some(behavior) = decision.active else {
+            self.recent.push(latest);
+            return None;
+        };
         let reward = self.behaviors[behavior].reward.iter().find(|(_, when)| when.holds(next)).map(|(value, _)| *value);
+        let mut across = None;
         if let (Controller::Learned(learner), Some(reward)) = (&mut self.behaviors[behavior].controller, reward) {
             let transition = Transition { state: next.before, action: decision.action, reward, next: next.now };
-            learner.learn(&self.codec, transition);
+            let error = learner.learn(&self.codec, transition);
+            let settings = &learner.settings;
+            if settings.percolate == Percolate::Across && settings.backup > 0 {
+                across = Some((error, settings.beta as f32, settings.gamma as f32, settings.backup as usize));
+            }
         }
+        if let Some((error, beta, gamma, depth)) = across {
+            self.percolate_across(error, beta, gamma, depth);
+        }
+        self.recent.push(latest);
         reward
+    }
+
+    /// `percolate = across`: the latest update's error reaches the robot's previous `depth`
+    /// moves, discounted by `gamma` per move back, in the table of whichever behavior made each.
+    fn percolate_across(&mut self, error: f32, beta: f32, gamma: f32, depth: usize) {
+        let mut discount = 1.0f32;
+        for k in 0..self.recent.len.min(depth) {
+            let earlier = self.recent.back(k);
+            discount *= gamma;
+            let Some(maker) = earlier.behavior else { continue };
+            if let Controller::Learned(learner) = &mut self.behaviors[maker].controller {
+                learner.shift(&self.codec, earlier.state, earlier.action, beta * discount * error);
+            }
+        }
     }
 
     /// The action `behavior` picks in the latest transition's state.
@@ -205,5 +276,46 @@ impl Agent {
             Controller::Learned(learner) => Some((behavior.name.as_str(), learner.as_mut())),
             _ => None,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use subsume_dsl::robot::ProfileLibrary;
+    use subsume_dsl::source::SourceFile;
+
+    fn agent(percolate: &str) -> Agent {
+        let text = format!(
+            "architecture two {{\n robot obelix\n learner {{ backup = 1\n percolate = {percolate} }}\n\
+             behavior a {{ reward {{ 0 otherwise }} }}\n behavior b {{ applicable bump\n reward {{ -3 otherwise }} }}\n\
+             subsumption {{ b > a }}\n}}\n"
+        );
+        let compiled = subsume_dsl::compile(&SourceFile::new("two.arch", text), &ProfileLibrary::default());
+        let profile = compiled.profile.unwrap();
+        Agent::from_plan(&compiled.plan.unwrap(), StateCodec::from_profile(&profile))
+    }
+
+    fn value(agent: &Agent, behavior: &str, state: u32, action: usize) -> f32 {
+        let (_, learner) = agent.learners().find(|(name, _)| *name == behavior).unwrap();
+        learner.values(&agent.codec, state)[action]
+    }
+
+    #[test]
+    fn across_percolation_punishes_the_move_another_behavior_made_before() {
+        // a moves s1 -> s2 for reward 0; then b, in s2, gets -3. With Q all zero b's error is
+        // -3, and a's move one step back takes beta x gamma x error = 0.5 x 0.9 x -3 = -1.35.
+        let (s1, s2, s3) = (1 << 0, 1 << 16, 1 << 2);
+        for (percolate, expected) in [("across", -1.35f32), ("own", 0.0)] {
+            let mut agent = agent(percolate);
+            agent.begin_trial();
+            let first = Decision { active: Some(0), action: 0, stalled: false };
+            agent.observe(&first, &Moment3 { before: s1, action: Some(0), now: s2 }, true);
+            let second = Decision { active: Some(1), action: 1, stalled: false };
+            agent.observe(&second, &Moment3 { before: s2, action: Some(1), now: s3 }, false);
+            assert!((value(&agent, "b", s2, 1) + 1.5).abs() < 1e-6, "b's own update");
+            let punished = value(&agent, "a", s1, 0);
+            assert!((punished - expected).abs() < 1e-6, "{percolate}: a's earlier move holds {punished}");
+        }
     }
 }

@@ -34,6 +34,16 @@ impl BehaviorTally {
         }
     }
 
+    /// Marks states that count as already reached: in a transfer run, those the loaded tables
+    /// hold ([M97] counts only new sensor states there).
+    pub(crate) fn already_reached(&mut self, dense_keys: impl IntoIterator<Item = u32>) {
+        for key in dense_keys {
+            if let Some(slot) = self.states.get_mut(key as usize / 64) {
+                *slot |= 1u64 << (key % 64);
+            }
+        }
+    }
+
     pub(crate) fn record(&mut self, dense_key: Option<u32>, reward: Option<f32>) {
         self.steps += 1;
         if let Some(reward) = reward {

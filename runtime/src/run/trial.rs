@@ -3,6 +3,7 @@
 //! before every trial (the transfer protocol of [M97]). The loop moves the simulator, asks the
 //! agent to decide and observe, and tallies the measures; it never reaches into a behavior.
 
+use crate::learn::learner::TableEncoding;
 use crate::run::agent::Agent;
 use crate::run::experiment::{Experiment, Protocol, RunOutput};
 use crate::run::measures::{behavior_measures, robot_measures, BehaviorTally, CoveredArea, LearningCurve, RobotTally};
@@ -26,6 +27,11 @@ pub(crate) fn run_trials(
     let mut agent_draws = agent_rng(protocol.seed);
     let mut tallies: Vec<BehaviorTally> =
         (0..agent.behavior_count()).map(|_| BehaviorTally::new(codec.dense_states)).collect();
+    if let Some(tables) = tables {
+        for (tally, name) in tallies.iter_mut().zip(agent.behavior_names()) {
+            tally.already_reached(loaded_states(tables, name, experiment));
+        }
+    }
     let mut robot = RobotTally::default();
     let mut run_coverage = CoverageGrid::new(world.width, world.height, world.coverage_cell);
     let every = curve_spacing(protocol.trials, protocol.steps);
@@ -142,4 +148,23 @@ pub(crate) fn run_trials(
         },
     };
     RunOutput { report, trace, agent }
+}
+
+/// The dense keys of the states a behavior's loaded tables hold: a row of its own for a dense
+/// table, a row of their reduced code for weighted Hamming, none for clusters (a cluster
+/// covers states only by degree).
+fn loaded_states(tables: &TablesFile, behavior: &str, experiment: &Experiment) -> Vec<u32> {
+    let Some(loaded) = tables.behaviors.iter().find(|loaded| loaded.name == behavior) else { return Vec::new() };
+    match loaded.encoding {
+        TableEncoding::DenseStates => loaded.rows.iter().map(|(key, _)| *key).collect(),
+        TableEncoding::Reduced { .. } => {
+            let codes: std::collections::BTreeSet<u32> = loaded.rows.iter().map(|(key, _)| *key).collect();
+            let (codec, profile) = (experiment.codec(), experiment.profile());
+            (0..codec.dense_states)
+                .filter(|index| codes.contains(&codec.reduced_code(profile.state_of_dense_index(*index))))
+                .map(|index| index as u32)
+                .collect()
+        }
+        TableEncoding::Clusters => Vec::new(),
+    }
 }
