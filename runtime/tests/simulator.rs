@@ -294,7 +294,8 @@ fn the_shipped_worlds_load_and_broken_ones_name_the_field() {
         let path = format!("{}/../worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
         World::load(std::path::Path::new(&path), &body).unwrap_or_else(|error| panic!("{error}"));
     }
-    let good = std::fs::read_to_string(format!("{}/../worlds/original.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let good =
+        std::fs::read_to_string(format!("{}/../worlds/original-12x10.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
     let cases = [
         (good.replace("coverage_cell", "coverage_cel"), "coverage_cel"),
         (good.replace("width = 144.0", "width = -144.0"), "arena.width"),

@@ -20,6 +20,10 @@ pub struct RenderArguments {
     /// Which trial of the trace to draw (from 1); the last one by default.
     #[arg(long)]
     pub trial: Option<usize>,
+    /// For a world that draws its layout per run (`[generate] layout = "per_run"`), draw the
+    /// layout of the run with this seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
     /// The robot profile whose body and sonars are drawn.
     #[arg(long, default_value = "obelix")]
     pub robot: String,
@@ -31,6 +35,7 @@ pub struct RenderArguments {
 pub fn run(arguments: &RenderArguments) -> Result<ExitCode, String> {
     let body = load_body(&arguments.robot, &arguments.world)?;
     let world = load_world(&arguments.world, &body)?;
+    let world = world.for_run(arguments.seed);
     let trace = match &arguments.trace {
         Some(path) => {
             let text =

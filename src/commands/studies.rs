@@ -207,7 +207,7 @@ fn trajectory_picture(study: &Study, index: usize) -> Result<String, String> {
     let output = experiment.setup.run(1, RunOptions { record_trace: true, reload_tables: tables.as_ref() });
     let trace = output.trace.ok_or("internal error: no trace recorded")?;
     let trial = trace.trials.last().ok_or("internal error: an empty trace")?;
-    let world = experiment.setup.world();
+    let world = experiment.setup.world_for(1);
     let title = format!("{} on {}: trial {} of seed 1", experiment.label, world.name, trace.trials.len());
-    Ok(map_svg(world, experiment.setup.body(), Some((trial, trace.coverage_cell_in, trace.coverage_columns)), &title))
+    Ok(map_svg(&world, experiment.setup.body(), Some((trial, trace.coverage_cell_in, trace.coverage_columns)), &title))
 }

@@ -280,7 +280,8 @@ impl Experiment {
     /// Runs the experiment with one seed.
     pub fn run(&self, seed: u64, options: RunOptions) -> RunOutput {
         let tables = options.reload_tables.or(self.tables.as_deref());
-        run_trials(self, self.protocol(seed), tables, options.record_trace)
+        let world = self.world.for_run(seed);
+        run_trials(self, &world, self.protocol(seed), tables, options.record_trace)
     }
 
     /// How this experiment's learned tables are laid out.
@@ -311,8 +312,14 @@ impl Experiment {
         &self.body
     }
 
+    /// The world as its file gives it: without the layout of a world that draws one per run.
     pub fn world(&self) -> &World {
         &self.world
+    }
+
+    /// The world a run with `seed` takes place in.
+    pub fn world_for(&self, seed: u64) -> std::borrow::Cow<'_, World> {
+        self.world.for_run(seed)
     }
 
     pub(crate) fn codec(&self) -> &StateCodec {

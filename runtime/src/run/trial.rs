@@ -14,14 +14,16 @@ use crate::sim::coverage::CoverageGrid;
 use crate::sim::seeding::{agent_rng, trial_start_rng};
 use crate::sim::simulator::{reset, step, SimState};
 use crate::sim::trace::{Trace, TrialTrace};
+use crate::sim::world::World;
 
 pub(crate) fn run_trials(
     experiment: &Experiment,
+    world: &World,
     protocol: Protocol,
     tables: Option<&TablesFile>,
     record_trace: bool,
 ) -> RunOutput {
-    let (world, body, plan) = (experiment.world(), experiment.body(), experiment.plan());
+    let (body, plan) = (experiment.body(), experiment.plan());
     let codec = experiment.codec();
     let mut agent = Agent::from_plan(plan, codec.clone());
     let mut agent_draws = agent_rng(protocol.seed);

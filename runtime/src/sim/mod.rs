@@ -6,6 +6,7 @@
 pub mod body;
 pub mod coverage;
 pub mod environment;
+pub mod generate;
 pub mod geometry;
 pub mod motion;
 pub mod seeding;

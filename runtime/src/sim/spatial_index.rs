@@ -5,7 +5,7 @@
 use crate::sim::geometry::Point;
 use parry2d::bounding_volume::Aabb;
 
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct SpatialIndex {
     cell: f32,
     columns: usize,

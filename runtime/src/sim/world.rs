@@ -2,7 +2,9 @@
 //! from TOML and checked before anything runs. A broken file is named with the field at fault.
 
 use crate::sim::body::RobotBody;
+use crate::sim::generate::{Generator, LayoutSeed, Scene, CHECKED_LAYOUTS, MOST_COVERED};
 use crate::sim::geometry::{rectangle, rectangles_overlap, Point, Vector};
+use crate::sim::seeding::layout_rng;
 use crate::sim::spatial_index::SpatialIndex;
 use parry2d::bounding_volume::{Aabb, BoundingVolume};
 use parry2d::math::Isometry;
@@ -30,6 +32,9 @@ pub(crate) struct WorldFile {
     /// How boxes respond to the robot; the default contact model when absent.
     #[serde(default)]
     pub contact: Option<ContactFile>,
+    /// Obstacles and boxes drawn from parameters, besides those listed.
+    #[serde(default)]
+    pub generate: Option<GenerateFile>,
     #[serde(default)]
     pub obstacles: Vec<ObstacleFile>,
     #[serde(default)]
@@ -61,6 +66,48 @@ impl Units {
 pub(crate) struct ArenaFile {
     pub width: f64,
     pub height: f64,
+}
+
+/// The `[generate]` section, in the file's units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct GenerateFile {
+    /// `"per_run"` for a fresh layout from every run's seed, or a whole number: one layout.
+    pub layout: LayoutFile,
+    #[serde(default)]
+    pub obstacles: u32,
+    /// Smallest and largest side along x, and along y.
+    #[serde(default)]
+    pub obstacle_width: Option<[f64; 2]>,
+    #[serde(default)]
+    pub obstacle_height: Option<[f64; 2]>,
+    #[serde(default)]
+    pub boxes: u32,
+    #[serde(default)]
+    pub clearance: Option<f64>,
+    #[serde(default)]
+    pub start_corner: Option<StartCornerFile>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum LayoutFile {
+    Seed(u64),
+    Word(PerRunWord),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum PerRunWord {
+    PerRun,
+}
+
+/// A square around the start position that takes the first `obstacles` generated obstacles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct StartCornerFile {
+    pub side: f64,
+    pub obstacles: u32,
 }
 
 /// The `[contact]` section: `model = "slip" | "carried"`, and `friction` for `slip`.
@@ -181,6 +228,12 @@ pub struct World {
     pub coverage_radius: f32,
     /// How pushed boxes move.
     pub contact: BoxContact,
+    /// The generator of a layout drawn for every run seed; `None` when the layout is fixed
+    /// (listed, or generated once from the file's own seed).
+    pub per_run_layout: Option<Generator>,
+    /// How far from the robot's centre a static can matter to one step, for the broad phase.
+    pub(crate) influence: f32,
+    pub(crate) robot_radius: f32,
     /// Which statics can matter near each point, for the step loop.
     pub(crate) index: SpatialIndex,
 }
@@ -346,8 +399,17 @@ impl World {
             box_shapes.push(shape);
             box_starts.push(center);
         }
-        let index = SpatialIndex::build(&statics, width, height, body.influence(box_size));
-        Ok(World {
+        let generator = match &world.generate {
+            None => None,
+            Some(generate) => {
+                Some(generator_of(generate, scale, (width, height), start_position, box_size, body, &fail)?)
+            }
+        };
+        let per_run_layout = match &generator {
+            Some(generator) if generator.layout == LayoutSeed::PerRun => Some(generator.clone()),
+            _ => None,
+        };
+        let mut world = World {
             name: world.name.clone(),
             width,
             height,
@@ -360,8 +422,68 @@ impl World {
             coverage_cell,
             coverage_radius,
             contact,
-            index,
-        })
+            per_run_layout,
+            influence: body.influence(box_size),
+            robot_radius: body.radius,
+            index: SpatialIndex::default(),
+        };
+        if let Some(generator) = &generator {
+            // A generator that cannot place its items fails here, not in a run: a fixed layout
+            // is drawn now, and a per-run one for its first seeds.
+            let seeds = match generator.layout {
+                LayoutSeed::Fixed(seed) => seed..=seed,
+                LayoutSeed::PerRun => 1..=CHECKED_LAYOUTS,
+            };
+            for seed in seeds {
+                let mut checked = world.clone();
+                let missing = checked.generate(generator, seed);
+                if missing > 0 {
+                    return Err(fail(
+                        "generate".into(),
+                        format!(
+                            "{missing} generated items found no place in the layout of seed {seed}; lower \
+                             `generate.obstacles` or `generate.boxes`, or widen the arena"
+                        ),
+                    ));
+                }
+                if generator.layout != LayoutSeed::PerRun {
+                    world = checked;
+                }
+            }
+        }
+        world.index = SpatialIndex::build(&world.statics, world.width, world.height, world.influence);
+        Ok(world)
+    }
+
+    /// Adds a generated layout to this world's own items; returns how many could not be placed.
+    fn generate(&mut self, generator: &Generator, seed: u64) -> u32 {
+        let scene = Scene {
+            width: self.width,
+            height: self.height,
+            start: self.start_position,
+            robot_radius: self.robot_radius,
+            box_size: self.box_size,
+            statics: &mut self.statics,
+            walls: self.wall_count,
+            boxes: &mut self.box_starts,
+        };
+        let missing = generator.place(scene, &mut layout_rng(seed));
+        self.index = SpatialIndex::build(&self.statics, self.width, self.height, self.influence);
+        missing
+    }
+
+    /// The world a run with `seed` takes place in: this one, or, for a per-run layout, this
+    /// one's own items with the layout drawn for the seed (the same for every architecture).
+    pub fn for_run(&self, seed: u64) -> std::borrow::Cow<'_, World> {
+        match &self.per_run_layout {
+            None => std::borrow::Cow::Borrowed(self),
+            Some(generator) => {
+                let mut world = self.clone();
+                world.per_run_layout = None;
+                world.generate(generator, seed);
+                std::borrow::Cow::Owned(world)
+            }
+        }
     }
 
     /// The fixed obstacles of the file, without the walls.
@@ -372,6 +494,101 @@ impl World {
     pub fn box_shape(&self, center: Point) -> Aabb {
         rectangle(center, Vector::repeat(self.box_size))
     }
+}
+
+/// Checks a `[generate]` section and converts it to inches.
+fn generator_of(
+    generate: &GenerateFile,
+    scale: f64,
+    (width, height): (f32, f32),
+    start: Point,
+    box_size: f32,
+    body: &RobotBody,
+    fail: &dyn Fn(String, String) -> WorldError,
+) -> Result<Generator, WorldError> {
+    let range = |field: &str, value: Option<[f64; 2]>| -> Result<(f32, f32), WorldError> {
+        let Some([low, high]) = value else {
+            return if generate.obstacles == 0 {
+                Ok((1.0, 1.0))
+            } else {
+                Err(fail(format!("generate.{field}"), "give the smallest and largest side, as [low, high]".into()))
+            };
+        };
+        if low.is_finite() && high.is_finite() && low > 0.0 && low <= high && high * scale < 1e6 {
+            Ok(((low * scale) as f32, (high * scale) as f32))
+        } else {
+            Err(fail(format!("generate.{field}"), format!("expected 0 < low <= high, found [{low}, {high}]")))
+        }
+    };
+    // chosen: by default generated items keep the robot's diameter apart, so that the robot can
+    // pass between any two of them and every box can be reached.
+    let clearance = match generate.clearance {
+        None => 2.0 * body.radius,
+        Some(clearance) if clearance.is_finite() && clearance >= 0.0 && clearance * scale < 1e6 => {
+            (clearance * scale) as f32
+        }
+        Some(clearance) => {
+            return Err(fail("generate.clearance".into(), format!("expected a length of 0 or more, found {clearance}")))
+        }
+    };
+    let start_corner = match &generate.start_corner {
+        None => None,
+        Some(corner) => {
+            if !(corner.side.is_finite() && corner.side > 0.0 && corner.side * scale < 1e6) {
+                return Err(fail(
+                    "generate.start_corner.side".into(),
+                    format!("expected a positive length, found {}", corner.side),
+                ));
+            }
+            if corner.obstacles > generate.obstacles {
+                return Err(fail(
+                    "generate.start_corner.obstacles".into(),
+                    format!("{} corner obstacles, but only {} obstacles in all", corner.obstacles, generate.obstacles),
+                ));
+            }
+            Some(((corner.side * scale) as f32, corner.obstacles))
+        }
+    };
+    let generator = Generator {
+        layout: match generate.layout {
+            LayoutFile::Seed(seed) => LayoutSeed::Fixed(seed),
+            LayoutFile::Word(PerRunWord::PerRun) => LayoutSeed::PerRun,
+        },
+        obstacles: generate.obstacles,
+        obstacle_width: range("obstacle_width", generate.obstacle_width)?,
+        obstacle_height: range("obstacle_height", generate.obstacle_height)?,
+        boxes: generate.boxes,
+        clearance,
+        start_corner,
+    };
+    let coverage = generator.coverage(width * height, box_size);
+    if coverage > MOST_COVERED {
+        return Err(fail(
+            "generate".into(),
+            format!(
+                "the generated items with their clearance would take {:.0}% of the arena, more than the {:.0}% \
+                 that can be placed reliably; lower `generate.obstacles`, `generate.boxes`, the obstacle sizes \
+                 or `generate.clearance`",
+                100.0 * coverage,
+                100.0 * MOST_COVERED
+            ),
+        ));
+    }
+    if let Some((side, count)) = start_corner {
+        let corner = Generator { obstacles: count, boxes: 0, ..generator.clone() };
+        // The corner is the square of this side centred on the start, as far as it lies in the arena.
+        let span = |center: f32, limit: f32| (center + side / 2.0).min(limit) - (center - side / 2.0).max(0.0);
+        let corner_area = span(start.x, width) * span(start.y, height);
+        if corner.coverage(corner_area, box_size) > MOST_COVERED {
+            return Err(fail(
+                "generate.start_corner".into(),
+                format!(
+                    "{count} obstacles cannot be placed reliably in a corner of side {side} in; widen it or lower the count"
+                ),
+            ));
+        }
+    }
+    Ok(generator)
 }
 
 /// Parry's exact disk-against-cuboid test, used where correctness matters more than speed.
