@@ -7,6 +7,7 @@ use std::path::{Component, Path, PathBuf};
 pub const FILES: &[(&str, &str)] = &[
     ("studies/mc91.toml", include_str!("../studies/mc91.toml")),
     ("studies/m97.toml", include_str!("../studies/m97.toml")),
+    ("studies/readings.toml", include_str!("../studies/readings.toml")),
     ("architectures/obelix3.arch", include_str!("../architectures/obelix3.arch")),
     ("architectures/obelix6.arch", include_str!("../architectures/obelix6.arch")),
     ("architectures/monolithic.arch", include_str!("../architectures/monolithic.arch")),
@@ -26,6 +27,9 @@ pub const FILES: &[(&str, &str)] = &[
 
 /// The studies `subsume reproduce` runs, in order.
 pub const REPRODUCED_STUDIES: &[&str] = &["studies/mc91.toml", "studies/m97.toml"];
+
+/// The readings `subsume reproduce` runs them under.
+pub const READINGS: &str = "studies/readings.toml";
 
 /// Where a file's text came from.
 #[derive(Debug, Clone, PartialEq, Eq)]

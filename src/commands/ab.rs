@@ -124,6 +124,8 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
         .collect();
     let study = Study {
         name: "ab".into(),
+        reading: crate::study::readings::Reading::as_written(),
+        worlds_swapped: Vec::new(),
         title: "A/B comparison".into(),
         description: String::new(),
         fingerprint: String::new(),

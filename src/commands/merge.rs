@@ -1,10 +1,11 @@
 //! `subsume merge PARTS... --out DIR`: combine the partial results of shards into the report
 //! that one unsharded run gives.
 
+use crate::commands::reproduce::reproduced_studies;
 use crate::commands::studies::write_report;
-use crate::embedded::REPRODUCED_STUDIES;
 use crate::study::execute::read_journal;
 use crate::study::file::load_study;
+use crate::study::robustness::robustness;
 use crate::study::summary::summarise;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -26,15 +27,23 @@ pub struct MergeArguments {
     /// Also write every picture as PNG.
     #[arg(long)]
     pub png: bool,
+    /// Without --study: the readings the reproduce shards ran, as `reproduce --readings` takes them.
+    #[arg(long, default_value = "all")]
+    pub readings: String,
 }
 
 pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
-    let paths: Vec<String> = if arguments.studies.is_empty() {
-        REPRODUCED_STUDIES.iter().map(|path| path.to_string()).collect()
+    let (studies, readings) = if arguments.studies.is_empty() {
+        let (studies, readings) = reproduced_studies(&arguments.readings)?;
+        (studies, Some(readings))
     } else {
-        arguments.studies.iter().map(|path| path.to_string_lossy().to_string()).collect()
+        let studies = arguments
+            .studies
+            .iter()
+            .map(|path| load_study(Path::new("."), &path.to_string_lossy()))
+            .collect::<Result<Vec<_>, _>>()?;
+        (studies, None)
     };
-    let studies = paths.iter().map(|path| load_study(Path::new("."), path)).collect::<Result<Vec<_>, _>>()?;
     let mut runs = Vec::new();
     for part in &arguments.parts {
         runs.extend(read_journal(part)?);
@@ -55,6 +64,9 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
             summarise(study, seeds, &runs)
         })
         .collect::<Result<Vec<_>, _>>()?;
-    write_report(&studies, &summaries, &arguments.out, arguments.png)?;
+    let table = readings.filter(|readings| readings.len() > 1).map(|readings| robustness(&readings, &summaries));
+    let (studies, summaries): (Vec<_>, Vec<_>) =
+        studies.into_iter().zip(summaries).filter(|(study, _)| study.reading.is_default()).unzip();
+    write_report(&studies, &summaries, &arguments.out, arguments.png, table.as_ref())?;
     Ok(ExitCode::SUCCESS)
 }

@@ -6,6 +6,8 @@ use crate::pictures::{encode_for_path, map::map_svg};
 use crate::study::execute::{read_journal, run_jobs, Execution, SeedRuns};
 use crate::study::file::Study;
 use crate::study::plots::{bar_chart, learning_curves};
+use crate::study::readings::Reading;
+use crate::study::robustness::{robustness, Robustness};
 use crate::study::summary::{summarise, StudySummary};
 use crate::study::write::{csv, json, markdown};
 use std::path::{Path, PathBuf};
@@ -65,7 +67,11 @@ pub fn jobs_for(studies: &[Study], seeds: usize, shard: Option<(usize, usize)>) 
     }
 }
 
-pub fn run_studies(studies: Vec<Study>, options: &StudyOptions) -> Result<ExitCode, String> {
+pub fn run_studies(
+    studies: Vec<Study>,
+    options: &StudyOptions,
+    readings: Option<&[Reading]>,
+) -> Result<ExitCode, String> {
     if options.seeds == 0 {
         return Err("--seeds must be at least 1".into());
     }
@@ -111,7 +117,11 @@ pub fn run_studies(studies: Vec<Study>, options: &StudyOptions) -> Result<ExitCo
         .iter()
         .map(|study| summarise(study, options.seeds, &done))
         .collect::<Result<Vec<StudySummary>, String>>()?;
-    write_report(&studies, &summaries, out, options.png)?;
+    let table = readings.filter(|readings| readings.len() > 1).map(|readings| robustness(readings, &summaries));
+    // The report is the default reading's; the other readings appear in the robustness table.
+    let (studies, summaries): (Vec<Study>, Vec<StudySummary>) =
+        studies.into_iter().zip(summaries).filter(|(study, _)| study.reading.is_default()).unzip();
+    write_report(&studies, &summaries, out, options.png, table.as_ref())?;
     eprintln!(
         "{} seeds per experiment in {:.1} s; report in {}",
         options.seeds,
@@ -141,11 +151,20 @@ fn prepare_output_directory(out: &Path, options: &StudyOptions) -> Result<(), St
 }
 
 /// Writes report.md, results.json, results.csv and the pictures, and prints the report.
-pub fn write_report(studies: &[Study], summaries: &[StudySummary], out: &Path, png: bool) -> Result<(), String> {
-    let report = markdown(summaries, "");
+pub fn write_report(
+    studies: &[Study],
+    summaries: &[StudySummary],
+    out: &Path,
+    png: bool,
+    robustness: Option<&Robustness>,
+) -> Result<(), String> {
+    let mut report = markdown(summaries, "");
+    if let Some(table) = robustness {
+        report.push_str(&table.markdown());
+    }
     print!("{report}");
     write_file(&out.join("report.md"), report.as_bytes(), true)?;
-    write_file(&out.join("results.json"), json(summaries)?.as_bytes(), true)?;
+    write_file(&out.join("results.json"), json(summaries, robustness)?.as_bytes(), true)?;
     write_file(&out.join("results.csv"), csv(summaries).as_bytes(), true)?;
     let pictures = out.join("pictures");
     let mut written = Vec::new();

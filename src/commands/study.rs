@@ -18,5 +18,5 @@ pub fn run(arguments: &StudyArguments) -> Result<ExitCode, String> {
     if !arguments.file.is_file() {
         return Err(format!("cannot read {path}: no such file"));
     }
-    run_studies(vec![load_study(Path::new("."), &path)?], &arguments.options)
+    run_studies(vec![load_study(Path::new("."), &path)?], &arguments.options, None)
 }

@@ -4,6 +4,7 @@
 
 use crate::embedded::{self, Origin};
 use crate::inputs::{print_diagnostics, profile_library_for};
+use crate::study::readings::Reading;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use subsume_dsl::source::SourceFile;
@@ -110,7 +111,12 @@ pub enum Expectation {
 /// A checked study, ready to run.
 #[derive(Debug, Clone)]
 pub struct Study {
+    /// The study file's name, with `@READING` for a reading other than the default.
     pub name: String,
+    /// The reading the study was loaded under.
+    pub reading: Reading,
+    /// The worlds of the study file that the reading swapped, as the file writes them.
+    pub worlds_swapped: Vec<String>,
     pub title: String,
     pub description: String,
     /// A hash of the study's text and every file it uses, so that partial results of one
@@ -197,12 +203,17 @@ impl Located<'_> {
 /// measure is valid, tables load only into experiments that can take them. All problems are
 /// gathered; none of them lets a run start.
 pub fn load_study(base: &Path, path: &str) -> Result<Study, String> {
+    load_study_under(base, path, &Reading::as_written())
+}
+
+/// Loads a study under a reading: the reading's overrides and swapped maps in every experiment.
+pub fn load_study_under(base: &Path, path: &str, reading: &Reading) -> Result<Study, String> {
     let (origin, text) = embedded::read(base, path)?;
-    load_study_text(origin, &text)
+    load_study_text(origin, &text, reading)
 }
 
 /// Checks a study given as text; paths in it are relative to the origin's directory.
-pub fn load_study_text(origin: Origin, text: &str) -> Result<Study, String> {
+pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<Study, String> {
     let text = text.to_string();
     let origin_name = origin.describe();
     let parsed: StudyFile = toml::from_str(&text).map_err(|error| {
@@ -222,6 +233,11 @@ pub fn load_study_text(origin: Origin, text: &str) -> Result<Study, String> {
     };
     let mut problems: Vec<String> = Vec::new();
     let mut fingerprint_text = text.clone();
+    if !reading.is_default() {
+        // A reading changes what every experiment runs: its runs are never mixed with another's.
+        fingerprint_text.push_str(&serde_json::to_string(reading).map_err(|error| error.to_string())?);
+    }
+    let mut worlds_swapped = Vec::new();
     let mut experiments: Vec<Experiment> = Vec::new();
     for experiment in &parsed.experiments {
         let id = experiment.id.get_ref().clone();
@@ -229,7 +245,12 @@ pub fn load_study_text(origin: Origin, text: &str) -> Result<Study, String> {
             problems.push(format!("{}: experiment `{id}` is defined twice", located.at(&experiment.id)));
             continue;
         }
-        match load_experiment(&directory, experiment, &experiments, &located, &mut fingerprint_text) {
+        if reading.worlds.contains_key(experiment.world.get_ref())
+            && !worlds_swapped.contains(experiment.world.get_ref())
+        {
+            worlds_swapped.push(experiment.world.get_ref().clone());
+        }
+        match load_experiment(&directory, experiment, &experiments, &located, &mut fingerprint_text, reading) {
             Ok(loaded) => experiments.push(loaded),
             Err(mut errors) => problems.append(&mut errors),
         }
@@ -336,7 +357,9 @@ pub fn load_study_text(origin: Origin, text: &str) -> Result<Study, String> {
         return Err(format!("{origin_name} is not a valid study; nothing was run:\n  {}", problems.join("\n  ")));
     }
     Ok(Study {
-        name: parsed.name,
+        name: if reading.is_default() { parsed.name } else { format!("{}@{}", parsed.name, reading.id) },
+        reading: reading.clone(),
+        worlds_swapped,
         title: parsed.title,
         description: parsed.description,
         fingerprint: fingerprint(&fingerprint_text),
@@ -360,11 +383,13 @@ fn load_experiment(
     earlier: &[Experiment],
     located: &Located,
     fingerprint_text: &mut String,
+    reading: &Reading,
 ) -> Result<Experiment, Vec<String>> {
     let id = experiment.id.get_ref();
     let mut problems = Vec::new();
     let architecture = embedded::read(directory, experiment.architecture.get_ref());
-    let world = embedded::read(directory, experiment.world.get_ref());
+    let world_path = reading.worlds.get(experiment.world.get_ref()).unwrap_or(experiment.world.get_ref());
+    let world = embedded::read(directory, world_path);
     let ((architecture_origin, architecture_text), (world_origin, world_text)) = match (architecture, world) {
         (Ok(architecture), Ok(world)) => (architecture, world),
         (architecture, world) => {
@@ -397,7 +422,10 @@ fn load_experiment(
     };
     // The profile's canonical JSON: stable bytes whatever file or built-in copy it came from.
     fingerprint_text.push_str(&serde_json::to_string(&profile).map_err(|error| vec![error.to_string()])?);
-    let overrides: Vec<String> = experiment.set.iter().map(|text| text.get_ref().clone()).collect();
+    let learns =
+        plan.behaviors.iter().any(|behavior| matches!(behavior.control, subsume_dsl::plan::Control::Learned(_)));
+    let mut overrides: Vec<String> = experiment.set.iter().map(|text| text.get_ref().clone()).collect();
+    overrides.extend(reading.overrides_for(learns).cloned());
     let world_name = world_origin.describe();
     let setup = subsume_runtime::run::Experiment::new(ExperimentSetup {
         plan,
@@ -415,7 +443,11 @@ fn load_experiment(
                 let at = match &problem {
                     SetupProblem::Protocol(_) => located.at(&experiment.trials),
                     SetupProblem::Override { index, .. } | SetupProblem::Setting { index, .. } => {
-                        located.at(&experiment.set[*index])
+                        match experiment.set.get(*index) {
+                            Some(written) => located.at(written),
+                            // An override the reading added, not the file.
+                            None => format!("{} (reading `{}`)", located.at(&experiment.id), reading.id),
+                        }
                     }
                     SetupProblem::Plan(_) | SetupProblem::Robot(_) | SetupProblem::Tables(_) => {
                         located.at(&experiment.id)

@@ -8,6 +8,8 @@
 pub mod execute;
 pub mod file;
 pub mod plots;
+pub mod readings;
+pub mod robustness;
 pub mod stats;
 pub mod summary;
 pub mod write;

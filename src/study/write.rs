@@ -1,6 +1,7 @@
 //! The report of one or more studies as Markdown (and the same tables on the terminal), JSON
 //! and CSV.
 
+use crate::study::robustness::Robustness;
 use crate::study::stats::Estimate;
 use crate::study::summary::StudySummary;
 use std::fmt::Write;
@@ -136,10 +137,12 @@ pub fn csv(summaries: &[StudySummary]) -> String {
 }
 
 /// The results document: every study's summary, keyed by study name.
-pub fn json(summaries: &[StudySummary]) -> Result<String, String> {
+pub fn json(summaries: &[StudySummary], robustness: Option<&Robustness>) -> Result<String, String> {
     let document: std::collections::BTreeMap<&str, &StudySummary> =
         summaries.iter().map(|summary| (summary.name.as_str(), summary)).collect();
-    serde_json::to_string_pretty(&serde_json::json!({ "format": "subsume-results", "version": 1, "studies": document }))
-        .map(|text| text + "\n")
-        .map_err(|error| error.to_string())
+    let mut results = serde_json::json!({ "format": "subsume-results", "version": 1, "studies": document });
+    if let Some(table) = robustness {
+        results["robustness"] = serde_json::to_value(table).map_err(|error| error.to_string())?;
+    }
+    serde_json::to_string_pretty(&results).map(|text| text + "\n").map_err(|error| error.to_string())
 }
