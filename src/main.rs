@@ -36,6 +36,8 @@ enum Command {
     Ab(commands::ab::AbArguments),
     /// Combine the partial results of `--shard` runs into one report.
     Merge(commands::merge::MergeArguments),
+    /// List every measure: unit, which direction is better, range, definition.
+    Measures(commands::measures::MeasuresArguments),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +51,7 @@ fn main() -> ExitCode {
         Command::Study(arguments) => commands::study::run(&arguments),
         Command::Ab(arguments) => commands::ab::run(&arguments),
         Command::Merge(arguments) => commands::merge::run(&arguments),
+        Command::Measures(arguments) => commands::measures::run(&arguments),
     };
     match result {
         Ok(code) => code,

@@ -242,3 +242,13 @@ fn dense_and_sparse_tables_give_the_same_run() {
     };
     assert!(run("dense") == run("sparse"), "dense and sparse tables must learn the same values");
 }
+
+#[test]
+fn the_measures_page_is_what_subsume_measures_prints() {
+    let output = subsume(&["measures", "--markdown"]);
+    assert!(output.status.success(), "{}", text(&output));
+    let printed = String::from_utf8(output.stdout).unwrap();
+    let page = std::fs::read_to_string(workspace().join("docs/measures.md")).unwrap();
+    assert!(page.ends_with(&printed), "docs/measures.md is stale: run `subsume measures --markdown` into it");
+    assert!(printed.contains("`measures.stall_moves` | moves | lower is better"));
+}

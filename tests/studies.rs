@@ -122,45 +122,75 @@ fn a_bad_study_is_rejected_before_any_run_with_file_and_line() {
 }
 
 #[test]
-fn ab_prints_verdicts_and_writes_the_documented_json() {
+fn ab_prints_direction_aware_verdicts_and_writes_per_seed_json_with_provenance() {
     let directory = scratch("ab", false);
     std::fs::create_dir_all(&directory).unwrap();
-    let json = directory.join("ab.json");
-    let plot = directory.join("ab.svg");
-    let output = subsume(&[
-        "ab",
-        "architectures/obelix6.arch",
-        "architectures/obelix3.arch",
-        "--world",
-        "worlds/sparse.toml",
-        "--seeds",
-        "4",
-        "--trials",
-        "2",
-        "--steps",
-        "300",
-        "--quiet",
-        "--json",
-        path_str(&json),
-        "--plot",
-        path_str(&plot),
-    ]);
+    let (json, csv, plot) = (directory.join("ab.json"), directory.join("ab.csv"), directory.join("ab.svg"));
+    let ab = |seeds: &str, extra: &[&str]| {
+        let mut arguments = vec![
+            "ab",
+            "architectures/obelix6.arch",
+            "architectures/obelix3.arch",
+            "--world",
+            "worlds/sparse.toml",
+            "--seeds",
+            seeds,
+            "--trials",
+            "2",
+            "--steps",
+            "300",
+            "--quiet",
+            "--force",
+        ];
+        arguments.extend_from_slice(extra);
+        subsume(&arguments)
+    };
+    let output = ab("12", &["--json", path_str(&json), "--csv", path_str(&csv), "--plot", path_str(&plot)]);
     assert!(output.status.success(), "{}", text(&output));
     let shown = text(&output);
-    assert!(
-        shown.contains("distance_ft")
-            && (shown.contains("A ahead") || shown.contains("B ahead") || shown.contains("no difference")),
-        "{shown}"
-    );
+    // Stall moves are fewer-is-better: marked v, and judged better or worse, never "ahead".
+    let stall = shown.lines().find(|line| line.contains("random moves at a stall limit")).expect("a stall-moves row");
+    assert!(stall.trim_start().starts_with('v'), "{stall}");
+    assert!(!shown.contains("ahead"), "{shown}");
+    assert!(shown.contains("protocol custom, 2 trials x 300 moves"), "{shown}");
     let document: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    let distance = &document["measures"]["distance_ft"];
-    for arm in ["a", "b", "diff"] {
-        assert!(distance[arm]["mean"].is_number(), "{arm}.mean");
-        assert_eq!(distance[arm]["ci95"].as_array().map(Vec::len), Some(2), "{arm}.ci95");
+    assert_eq!(document["format"], "subsume-ab");
+    assert_eq!(document["version"], 2);
+    assert!(document["tool_version"].is_string());
+    assert_eq!(document["seeds"].as_array().map(Vec::len), Some(12));
+    assert!(document["arms"][0]["architecture_fingerprint"].is_string());
+    assert!(document["worlds"][0]["fingerprint"].is_string());
+    assert_eq!(document["worlds"][0]["trials"], 2);
+    let comparisons = document["comparisons"].as_array().unwrap();
+    let distance = comparisons.iter().find(|row| row["measure"] == "measures.distance_ft").unwrap();
+    assert_eq!(distance["direction"], "higher_is_better");
+    assert_eq!(distance["a_values"].as_array().map(Vec::len), Some(12));
+    assert_eq!(distance["difference"]["ci95"].as_array().map(Vec::len), Some(2));
+    assert!(distance["p_improvement_paired"].is_number() && distance["p_improvement_unpaired"].is_number());
+    // No printed interval leaves its measure's range.
+    for row in comparisons {
+        let bounded = row["measure"].as_str().is_some_and(|measure| {
+            measure.ends_with("_pct")
+                || measure.contains("rating")
+                || measure.contains("steps")
+                || measure.contains("touches")
+        });
+        for arm in ["a_estimate", "b_estimate"] {
+            let low = row[arm]["ci95"][0].as_f64();
+            if bounded {
+                assert!(low.is_none_or(|low| low >= 0.0), "{} {arm} interval below 0: {low:?}", row["measure"]);
+            }
+        }
     }
-    assert!(distance["p_a_beats_b"].is_number());
-    assert!(document["learning_curves"]["a"]["wander"].is_array());
+    let lines = std::fs::read_to_string(&csv).unwrap();
+    assert!(lines.starts_with("world,a,b,measure,seed,a_value,b_value\n"));
+    assert!(lines.lines().count() > 12 * 10);
     assert!(std::fs::read_to_string(&plot).unwrap().starts_with("<svg"));
+    // Two seeds: numbers, but no verdict.
+    let output = ab("2", &[]);
+    assert!(output.status.success(), "{}", text(&output));
+    let shown = text(&output);
+    assert!(shown.contains("too few seeds") && !shown.contains("A better") && !shown.contains("A worse"), "{shown}");
 }
 
 #[cfg(unix)]
@@ -197,4 +227,59 @@ fn ctrl_c_keeps_the_finished_runs_and_says_how_to_resume() {
     assert!(text(&output).contains("--resume"), "{}", text(&output));
     let kept = std::fs::read_to_string(&journal).unwrap().lines().count();
     assert!((3..2000).contains(&kept), "{kept} runs kept");
+}
+
+#[test]
+fn ab_with_three_architectures_and_two_worlds_compares_every_pair_on_every_world() {
+    let directory = scratch("ab-matrix", false);
+    std::fs::create_dir_all(&directory).unwrap();
+    let json = directory.join("matrix.json");
+    let output = subsume(&[
+        "ab",
+        "architectures/obelix6.arch",
+        "architectures/obelix3.arch",
+        "architectures/random.arch",
+        "--world",
+        "worlds/original.toml",
+        "--world",
+        "worlds/sparse.toml",
+        "--seeds",
+        "2",
+        "--steps",
+        "50",
+        "--quiet",
+        "--json",
+        path_str(&json),
+    ]);
+    assert!(output.status.success(), "{}", text(&output));
+    let document: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let comparisons = document["comparisons"].as_array().unwrap();
+    for world in ["worlds/original.toml", "worlds/sparse.toml"] {
+        for (a, b) in [("A", "B"), ("A", "C"), ("B", "C")] {
+            assert!(
+                comparisons.iter().any(|row| row["world"] == world
+                    && row["a"] == a
+                    && row["b"] == b
+                    && row["measure"] == "measures.distance_ft"),
+                "{world}: {a} against {b} is missing"
+            );
+        }
+    }
+    // The original map takes [M97]'s original protocol by default, the others the large one.
+    assert_eq!(document["worlds"][0]["protocol"], "custom");
+    assert_eq!(document["worlds"][0]["trials"], 20);
+    assert_eq!(document["worlds"][1]["trials"], 10);
+    let refused = subsume(&[
+        "ab",
+        "architectures/obelix6.arch",
+        "architectures/obelix3.arch",
+        "architectures/random.arch",
+        "--world",
+        "worlds/sparse.toml",
+        "--set-a",
+        "learner.beta=0.2",
+        "--quiet",
+    ]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(text(&refused).contains("exactly two architectures"), "{}", text(&refused));
 }

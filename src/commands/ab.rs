@@ -1,53 +1,76 @@
-//! `subsume ab A.arch B.arch --world W`: an A/B comparison of two architectures with paired
-//! seeds, intervals, the probability that A beats B, and a verdict per measure.
+//! `subsume ab A.arch B.arch [C.arch ...] --world W [--world W2 ...]`: paired comparisons of
+//! architectures. Every (architecture, world, seed) runs once; every pair of architectures is
+//! compared on every world, on every measure both report, with direction-aware verdicts, the
+//! per-seed values and the provenance needed to recompute anything (the JSON and CSV schema
+//! is in docs/ab.md).
 
 use crate::inputs::{architecture_of_file, read_text, setup_error};
 use crate::output::write_file;
 use crate::pictures::encode_for_path;
 use crate::study::execute::{run_jobs, Execution};
-use crate::study::file::{measure_names, Comparison, Expectation, Experiment, Study};
+use crate::study::file::{fingerprint, measure_names, Comparison, Expectation, Experiment, Study};
 use crate::study::plots::learning_curves;
-use crate::study::stats::Estimate;
-use crate::study::summary::summarise;
+use crate::study::readings::Reading;
+use crate::study::stats::{Estimate, Paired, DEFAULT_MIN_PAIRS, DEFAULT_RELATIVE_MARGIN};
+use crate::study::summary::{summarise, ComparisonResult, StudySummary};
 use crate::study::write::format_estimate;
-use std::collections::BTreeMap;
+use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
 use subsume_runtime::run::experiment::{ExperimentSetup, NamedText};
+use subsume_runtime::run::measure_info::{measure_info, measure_label, Direction};
 use subsume_runtime::run::report::curve_spacing;
 
 #[derive(clap::Args)]
 pub struct AbArguments {
-    /// Arm A: an architecture file.
-    pub a: PathBuf,
-    /// Arm B: an architecture file.
-    pub b: PathBuf,
-    /// The world both arms run in.
-    #[arg(long)]
-    pub world: PathBuf,
-    /// Paired seeds: seed i gives both arms the same starts.
+    /// Two or more architecture files; every pair is compared (the first is A against the rest).
+    #[arg(required = true, num_args = 2..)]
+    pub architectures: Vec<PathBuf>,
+    /// A world every architecture runs in; give it again for more worlds.
+    #[arg(long = "world", required = true)]
+    pub worlds: Vec<PathBuf>,
+    /// Paired seeds: seed i gives every architecture the same starts.
     #[arg(long, default_value_t = 30)]
     pub seeds: usize,
-    #[arg(long, default_value_t = 10)]
-    pub trials: u32,
-    #[arg(long, default_value_t = 1000)]
-    pub steps: u32,
-    /// Overrides for arm A (`learner.beta=0.3`, ...).
+    /// The protocol: `m97-original` (20 x 100 moves), `m97-large` (10 x 1000) or `mc91`
+    /// (1 x 2000). Default: m97-original on a world named `original`, m97-large elsewhere.
+    #[arg(long)]
+    pub protocol: Option<String>,
+    /// Trials per run, in place of the protocol's.
+    #[arg(long)]
+    pub trials: Option<u32>,
+    /// Moves per trial, in place of the protocol's.
+    #[arg(long)]
+    pub steps: Option<u32>,
+    /// Overrides for every architecture (`learner.beta=0.3`, `world.contact.model=carried`, ...).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Overrides for arm A only (two architectures only).
     #[arg(long = "set-a", value_name = "KEY=VALUE")]
     pub set_a: Vec<String>,
-    /// Overrides for arm B.
+    /// Overrides for arm B only (two architectures only).
     #[arg(long = "set-b", value_name = "KEY=VALUE")]
     pub set_b: Vec<String>,
-    /// Write the comparison as JSON.
+    /// The least paired seeds for a verdict; fewer give "too few seeds".
+    #[arg(long, default_value_t = DEFAULT_MIN_PAIRS)]
+    pub min_seeds: usize,
+    /// Correct the verdicts of each world's comparisons for multiplicity (Holm).
+    #[arg(long)]
+    pub holm: bool,
+    /// Write every comparison, with per-seed values and provenance, as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Draw both arms' learning curves (`.svg` or `.png`).
+    /// Write every per-seed value as CSV (world, a, b, measure, seed, a_value, b_value).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Draw every arm's learning curves, per behavior, on the first world (`.svg` or `.png`).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Worker threads; results do not depend on it.
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
     /// Overwrite output files that exist.
@@ -55,162 +78,344 @@ pub struct AbArguments {
     pub force: bool,
 }
 
-#[derive(serde::Serialize)]
-struct Arm {
-    mean: f64,
-    ci95: [f64; 2],
+/// A named protocol: trials of moves, as the studies run them.
+struct NamedProtocol {
+    name: String,
+    trials: u32,
+    steps: u32,
 }
 
-impl From<&Estimate> for Arm {
-    fn from(estimate: &Estimate) -> Arm {
-        Arm { mean: estimate.mean, ci95: estimate.ci95 }
+const PROTOCOLS: &[(&str, u32, u32)] = &[("m97-original", 20, 100), ("m97-large", 10, 1000), ("mc91", 1, 2000)];
+
+fn protocol_for(arguments: &AbArguments, world_name: &str) -> Result<NamedProtocol, String> {
+    let base = match &arguments.protocol {
+        Some(name) => PROTOCOLS.iter().find(|(known, _, _)| known == name).copied().ok_or_else(|| {
+            let names: Vec<&str> = PROTOCOLS.iter().map(|(name, _, _)| *name).collect();
+            let hint = subsume_dsl::suggest::did_you_mean(name, names.iter().copied())
+                .map_or(String::new(), |hint| format!("; {hint}"));
+            format!("--protocol: no protocol `{name}`{hint} (protocols: {})", names.join(", "))
+        })?,
+        None if world_name.starts_with("original") => PROTOCOLS[0],
+        None => PROTOCOLS[1],
+    };
+    let (trials, steps) = (arguments.trials.unwrap_or(base.1), arguments.steps.unwrap_or(base.2));
+    let name = if (trials, steps) == (base.1, base.2) { base.0.to_string() } else { "custom".to_string() };
+    Ok(NamedProtocol { name, trials, steps })
+}
+
+/// One arm as the JSON names it.
+#[derive(Serialize)]
+struct ArmRecord {
+    id: String,
+    architecture: String,
+    overrides: Vec<String>,
+    /// FNV-1a of the file's bytes and of the robot profile's canonical JSON.
+    architecture_fingerprint: String,
+    profile_fingerprint: String,
+}
+
+#[derive(Serialize)]
+struct WorldRecord {
+    path: String,
+    name: String,
+    fingerprint: String,
+    protocol: String,
+    trials: u32,
+    steps: u32,
+}
+
+#[derive(Serialize)]
+struct ComparisonRecord<'a> {
+    world: &'a str,
+    a: &'a str,
+    b: &'a str,
+    measure: &'a str,
+    label: String,
+    unit: &'static str,
+    direction: Direction,
+    a_estimate: Estimate,
+    b_estimate: Estimate,
+    #[serde(flatten)]
+    paired: &'a Paired,
+    seeds: &'a [u64],
+    a_values: &'a [f64],
+    b_values: &'a [f64],
+}
+
+fn arm_id(index: usize) -> String {
+    // A, B, ..., Z, then A27 and on: ids stay short and sort as the arguments did.
+    if index < 26 {
+        char::from(b'A' + index as u8).to_string()
+    } else {
+        format!("A{}", index + 1)
     }
-}
-
-#[derive(serde::Serialize)]
-struct MeasureComparison {
-    a: Arm,
-    b: Arm,
-    diff: Arm,
-    p_a_beats_b: f64,
-    verdict: crate::study::stats::Verdict,
 }
 
 pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
     if arguments.seeds == 0 {
         return Err("--seeds must be at least 1".into());
     }
-    for path in [&arguments.json, &arguments.plot].into_iter().flatten() {
+    if arguments.architectures.len() != 2 && !(arguments.set_a.is_empty() && arguments.set_b.is_empty()) {
+        return Err("--set-a and --set-b need exactly two architectures; use --set for all of them".into());
+    }
+    for path in [&arguments.json, &arguments.csv, &arguments.plot].into_iter().flatten() {
         if path.exists() && !arguments.force {
             return Err(format!("{} already exists; pass --force to overwrite it", path.display()));
         }
     }
-    let world_text = read_text(&arguments.world)?;
-    let world_origin = arguments.world.display().to_string();
-    let arm = |id: &str, architecture: &PathBuf, overrides: &[String]| -> Result<Experiment, String> {
-        let (plan, profile) = architecture_of_file(architecture)?;
-        let setup = subsume_runtime::run::Experiment::new(ExperimentSetup {
-            plan,
-            profile,
-            world: NamedText { origin: &world_origin, text: &world_text },
+    let mut arms = Vec::new();
+    let mut compiled = Vec::new();
+    for (index, path) in arguments.architectures.iter().enumerate() {
+        let bytes = read_text(path)?;
+        let (plan, profile) = architecture_of_file(path)?;
+        let mut overrides = arguments.set.clone();
+        overrides.extend(match index {
+            0 => arguments.set_a.clone(),
+            1 => arguments.set_b.clone(),
+            _ => Vec::new(),
+        });
+        arms.push(ArmRecord {
+            id: arm_id(index),
+            architecture: path.display().to_string(),
+            architecture_fingerprint: fingerprint(&bytes),
+            profile_fingerprint: fingerprint(&serde_json::to_string(&profile).map_err(|error| error.to_string())?),
             overrides,
-            tables: None,
-            trials: arguments.trials,
-            steps: arguments.steps,
-        })
-        .map_err(|problems| format!("arm {id}: {}", setup_error(&problems)))?;
-        Ok(Experiment {
-            id: id.into(),
-            label: format!("{id}: {}", architecture.display()),
-            setup,
-            load_tables_from: None,
-        })
-    };
-    let experiments = vec![arm("A", &arguments.a, &arguments.set_a)?, arm("B", &arguments.b, &arguments.set_b)?];
-    // Compare every measure both arms have: the robot's, and those of behaviors of one name.
-    let in_b = measure_names(&experiments[1]);
-    let comparisons = measure_names(&experiments[0])
-        .into_iter()
-        .filter(|name| in_b.contains(name))
-        .map(|measure| Comparison {
-            claim: measure.clone(),
-            source: "ab".into(),
-            measure,
-            relative_to: None,
-            a: "A".into(),
-            b: "B".into(),
-            expect: Expectation::AAhead,
-        })
-        .collect();
-    let study = Study {
-        name: "ab".into(),
-        reading: crate::study::readings::Reading::as_written(),
-        worlds_swapped: Vec::new(),
-        title: "A/B comparison".into(),
-        description: String::new(),
-        fingerprint: String::new(),
-        experiments,
-        figures: Vec::new(),
-        comparisons,
-        curves: Vec::new(),
-        bars: Vec::new(),
-        trajectories: Vec::new(),
-    };
-    let jobs: Vec<(usize, u64)> = (1..=arguments.seeds as u64).map(|seed| (0, seed)).collect();
-    let execution = Execution { jobs: arguments.jobs, quiet: arguments.quiet, journal: None };
-    let runs = run_jobs(std::slice::from_ref(&study), &jobs, &execution, &AtomicBool::new(false))?;
-    let summary = summarise(&study, arguments.seeds, &runs)?;
-    println!(
-        "A = {}\nB = {}\non {}, {} paired seeds of {} trials x {} moves\n",
-        arguments.a.display(),
-        arguments.b.display(),
-        arguments.world.display(),
-        arguments.seeds,
-        arguments.trials,
-        arguments.steps
-    );
-    println!(
-        "{:<38} {:>26} {:>26} {:>26} {:>8}  verdict",
-        "measure", "A mean [95% CI]", "B mean [95% CI]", "A - B [95% CI]", "P(A>B)"
-    );
-    let mut measures = BTreeMap::new();
-    for comparison in &summary.comparisons {
-        if comparison.diff.n == 0 {
-            continue;
-        }
-        println!(
-            "{:<38} {:>26} {:>26} {:>26} {:>8.2}  {}",
-            comparison.comparison.measure,
-            format_estimate(&comparison.a_estimate),
-            format_estimate(&comparison.b_estimate),
-            format_estimate(&comparison.diff),
-            comparison.p_a_beats_b,
-            comparison.verdict.describe()
-        );
-        let key = comparison
-            .comparison
-            .measure
-            .strip_prefix("measures.")
-            .unwrap_or(&comparison.comparison.measure)
-            .to_string();
-        measures.insert(
-            key,
-            MeasureComparison {
-                a: (&comparison.a_estimate).into(),
-                b: (&comparison.b_estimate).into(),
-                diff: (&comparison.diff).into(),
-                p_a_beats_b: comparison.p_a_beats_b,
-                verdict: comparison.verdict,
-            },
-        );
+        });
+        compiled.push((plan, profile));
     }
-    let curves = |id: &str| summary.experiments.get(id).map(|experiment| experiment.curves.clone()).unwrap_or_default();
+    let mut studies = Vec::new();
+    let mut worlds = Vec::new();
+    for path in &arguments.worlds {
+        let text = read_text(path)?;
+        let origin = path.display().to_string();
+        let mut experiments = Vec::new();
+        let mut protocol = None;
+        for (arm, (plan, profile)) in arms.iter().zip(&compiled) {
+            let world_name = world_name_of(&text);
+            let named = protocol_for(arguments, &world_name)?;
+            let setup = subsume_runtime::run::Experiment::new(ExperimentSetup {
+                plan: plan.clone(),
+                profile: profile.clone(),
+                world: NamedText { origin: &origin, text: &text },
+                overrides: &arm.overrides,
+                tables: None,
+                trials: named.trials,
+                steps: named.steps,
+            })
+            .map_err(|problems| format!("{} on {origin}: {}", arm.architecture, setup_error(&problems)))?;
+            experiments.push(Experiment {
+                id: arm.id.clone(),
+                label: format!("{}: {}", arm.id, arm.architecture),
+                setup,
+                load_tables_from: None,
+            });
+            protocol = Some(named);
+        }
+        let protocol = protocol.ok_or("no architecture given")?;
+        worlds.push(WorldRecord {
+            path: origin.clone(),
+            name: experiments[0].setup.world().name.clone(),
+            fingerprint: fingerprint(&text),
+            protocol: protocol.name,
+            trials: protocol.trials,
+            steps: protocol.steps,
+        });
+        // Every pair, on every measure both arms report.
+        let mut comparisons = Vec::new();
+        for first in 0..experiments.len() {
+            for second in first + 1..experiments.len() {
+                let in_second = measure_names(&experiments[second]);
+                for measure in measure_names(&experiments[first]).into_iter().filter(|name| in_second.contains(name)) {
+                    comparisons.push(Comparison {
+                        claim: measure.clone(),
+                        source: "ab".into(),
+                        measure,
+                        relative_to: None,
+                        a: experiments[first].id.clone(),
+                        b: experiments[second].id.clone(),
+                        // ab states no claim; the verdict is the finding.
+                        expect: Expectation::Equivalent,
+                        margin: None,
+                    });
+                }
+            }
+        }
+        studies.push(Study {
+            name: format!("ab-{}", worlds.len()),
+            reading: Reading::as_written(),
+            worlds_swapped: Vec::new(),
+            title: format!("A/B comparison on {origin}"),
+            description: String::new(),
+            fingerprint: String::new(),
+            experiments,
+            figures: Vec::new(),
+            comparisons,
+            curves: Vec::new(),
+            bars: Vec::new(),
+            trajectories: Vec::new(),
+            min_seeds: arguments.min_seeds,
+        });
+    }
+    let jobs: Vec<(usize, u64)> =
+        (0..studies.len()).flat_map(|study| (1..=arguments.seeds as u64).map(move |seed| (study, seed))).collect();
+    let execution = Execution { jobs: arguments.jobs, quiet: arguments.quiet, journal: None };
+    let runs = run_jobs(&studies, &jobs, &execution, &AtomicBool::new(false))?;
+    let summaries = studies
+        .iter()
+        .map(|study| summarise(study, arguments.seeds, &runs, arguments.holm))
+        .collect::<Result<Vec<StudySummary>, String>>()?;
+    for arm in &arms {
+        println!("{} = {}{}", arm.id, arm.architecture, overrides_note(&arm.overrides));
+    }
+    for (world, summary) in worlds.iter().zip(&summaries) {
+        print_world(world, summary, arguments);
+    }
     if let Some(path) = &arguments.json {
+        let comparisons: Vec<ComparisonRecord> = worlds
+            .iter()
+            .zip(&summaries)
+            .flat_map(|(world, summary)| summary.comparisons.iter().map(move |result| record(&world.path, result)))
+            .collect();
         let document = serde_json::json!({
             "format": "subsume-ab",
-            "version": 1,
-            "a": arguments.a.display().to_string(),
-            "b": arguments.b.display().to_string(),
-            "world": arguments.world.display().to_string(),
-            "seeds": arguments.seeds,
-            "trials": arguments.trials,
-            "steps": arguments.steps,
-            "measures": measures,
-            "learning_curves": { "a": curves("A"), "b": curves("B") },
+            "version": 2,
+            "tool_version": env!("CARGO_PKG_VERSION"),
+            "seeds": (1..=arguments.seeds as u64).collect::<Vec<_>>(),
+            "min_seeds": arguments.min_seeds,
+            "holm": arguments.holm,
+            "default_relative_margin": DEFAULT_RELATIVE_MARGIN,
+            "arms": arms,
+            "worlds": worlds,
+            "comparisons": comparisons,
         });
         let text = serde_json::to_string_pretty(&document).map_err(|error| error.to_string())? + "\n";
         write_file(path, text.as_bytes(), arguments.force)?;
     }
-    if let Some(path) = &arguments.plot {
-        let mut series = Vec::new();
-        for arm in ["A", "B"] {
-            for (behavior, curve) in curves(arm) {
-                series.push((format!("{arm}: {behavior}"), curve));
+    if let Some(path) = &arguments.csv {
+        let mut text = String::from("world,a,b,measure,seed,a_value,b_value\n");
+        for (world, summary) in worlds.iter().zip(&summaries) {
+            for result in &summary.comparisons {
+                for ((seed, a), b) in result.seeds.iter().zip(&result.a_values).zip(&result.b_values) {
+                    text.push_str(&format!(
+                        "{},{},{},{},{seed},{a},{b}\n",
+                        csv_field(&world.path),
+                        result.comparison.a,
+                        result.comparison.b,
+                        result.comparison.measure
+                    ));
+                }
             }
         }
-        let every = curve_spacing(arguments.trials, arguments.steps) as f64;
-        let svg = learning_curves("Learning curves, A against B", "average reward so far", &series, every);
+        write_file(path, text.as_bytes(), arguments.force)?;
+    }
+    if let (Some(path), Some(summary), Some(world)) = (&arguments.plot, summaries.first(), worlds.first()) {
+        // Each architecture's own behaviors' reward curves: comparable within an arm only, so
+        // every series is named by arm and behavior.
+        let mut series = Vec::new();
+        for arm in &arms {
+            if let Some(experiment) = summary.experiments.get(&arm.id) {
+                for (behavior, curve) in &experiment.curves {
+                    series.push((format!("{}: {behavior}", arm.id), curve.clone()));
+                }
+            }
+        }
+        let every = curve_spacing(world.trials, world.steps) as f64;
+        let title = format!("Average reward so far, per arm and behavior, on {}", world.name);
+        let svg = learning_curves(&title, "average reward so far", &series, every);
         write_file(path, &encode_for_path(&svg, path)?, arguments.force)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn overrides_note(overrides: &[String]) -> String {
+    if overrides.is_empty() {
+        String::new()
+    } else {
+        format!(" with --set {}", overrides.join(" --set "))
+    }
+}
+
+fn record<'a>(world: &'a str, result: &'a ComparisonResult) -> ComparisonRecord<'a> {
+    let info = measure_info(&result.comparison.measure).map(|(info, _)| info);
+    ComparisonRecord {
+        world,
+        a: &result.comparison.a,
+        b: &result.comparison.b,
+        measure: &result.comparison.measure,
+        label: measure_label(&result.comparison.measure),
+        unit: info.map_or("", |info| info.unit),
+        direction: info.map_or(Direction::Neither, |info| info.direction),
+        a_estimate: result.a_estimate,
+        b_estimate: result.b_estimate,
+        paired: &result.paired,
+        seeds: &result.seeds,
+        a_values: &result.a_values,
+        b_values: &result.b_values,
+    }
+}
+
+fn print_world(world: &WorldRecord, summary: &StudySummary, arguments: &AbArguments) {
+    println!(
+        "\non {} ({}): protocol {}, {} trials x {} moves, {} paired seeds",
+        world.path, world.name, world.protocol, world.trials, world.steps, arguments.seeds
+    );
+    let mut pair = (String::new(), String::new());
+    for result in &summary.comparisons {
+        let this = (result.comparison.a.clone(), result.comparison.b.clone());
+        if this != pair {
+            pair = this;
+            println!(
+                "\n{} against {}\n{:<46} {:>24} {:>24} {:>24} {:>7} {:>7}  verdict",
+                pair.0, pair.1, "measure", "A mean [95% CI]", "B mean [95% CI]", "A - B [95% CI]", "P pair", "P all"
+            );
+        }
+        let direction = match measure_info(&result.comparison.measure).map(|(info, _)| info.direction) {
+            Some(Direction::HigherIsBetter) => "^",
+            Some(Direction::LowerIsBetter) => "v",
+            _ => " ",
+        };
+        println!(
+            "{:<46} {:>24} {:>24} {:>24} {:>7.2} {:>7.2}  {}",
+            format!("{direction} {}", measure_label(&result.comparison.measure)),
+            format_estimate(&result.a_estimate),
+            format_estimate(&result.b_estimate),
+            format_estimate(&result.paired.difference),
+            result.paired.p_improvement_paired,
+            result.paired.p_improvement_unpaired,
+            result.paired.verdict.describe()
+        );
+    }
+    println!(
+        "\n{} comparisons on this world; {}. ^ higher is better, v lower is better, blank: neither (verdict \
+         says higher or lower). Means: Student t 95% intervals for unbounded measures, percentile bootstrap for \
+         bounded ones; A - B: paired by seed, percentile bootstrap (4,000 resamples, seeded). P pair: share of \
+         seeds on which A beats B; P all: rliable's probability of improvement over all pairs of runs. \
+         Equivalent: the 90% interval of A - B lies within +-{}% of B's mean (two one-sided tests). No verdict \
+         below {} paired seeds.",
+        summary.comparisons.len(),
+        if arguments.holm {
+            "Holm-corrected sign-flip tests confirm every firm verdict"
+        } else {
+            "no multiplicity correction (--holm)"
+        },
+        DEFAULT_RELATIVE_MARGIN * 100.0,
+        arguments.min_seeds
+    );
+}
+
+/// The `name` of a world file's text, or `world` when it cannot be read (the experiment's
+/// setup reports the file's problems properly).
+fn world_name_of(text: &str) -> String {
+    toml::from_str::<toml::Table>(text)
+        .ok()
+        .and_then(|table| table.get("name").and_then(|name| name.as_str()).map(str::to_string))
+        .unwrap_or_else(|| "world".into())
+}
+
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
 }

@@ -27,6 +27,10 @@ pub struct MergeArguments {
     /// Also write every picture as PNG.
     #[arg(long)]
     pub png: bool,
+    /// Treat each study's comparisons as one family under Holm's correction (as the shards'
+    /// command line said).
+    #[arg(long)]
+    pub holm: bool,
     /// Without --study: the readings the reproduce shards ran, as `reproduce --readings` takes them.
     #[arg(long, default_value = "all")]
     pub readings: String,
@@ -61,7 +65,7 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
         .map(|study| {
             let seeds =
                 runs.iter().filter(|runs| runs.study == study.name).map(|runs| runs.seed).max().unwrap_or(0) as usize;
-            summarise(study, seeds, &runs)
+            summarise(study, seeds, &runs, arguments.holm)
         })
         .collect::<Result<Vec<_>, _>>()?;
     let table = readings.filter(|readings| readings.len() > 1).map(|readings| robustness(&readings, &summaries));

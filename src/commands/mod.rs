@@ -3,6 +3,7 @@
 pub mod ab;
 pub mod check;
 pub mod compile;
+pub mod measures;
 pub mod merge;
 pub mod render;
 pub mod reproduce;

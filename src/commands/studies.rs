@@ -9,13 +9,14 @@ use crate::study::plots::{bar_chart, learning_curves};
 use crate::study::readings::Reading;
 use crate::study::robustness::{robustness, Robustness};
 use crate::study::summary::{summarise, StudySummary};
-use crate::study::write::{csv, json, markdown};
+use crate::study::write::{comparisons_csv, csv, json, markdown};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 use subsume_runtime::run::experiment::RunOptions;
+use subsume_runtime::run::measure_info::measure_label;
 use subsume_runtime::run::report::curve_spacing;
 
 #[derive(clap::Args, Clone)]
@@ -44,6 +45,9 @@ pub struct StudyOptions {
     /// Also write every picture as PNG.
     #[arg(long)]
     pub png: bool,
+    /// Treat each study's comparisons as one family under Holm's correction.
+    #[arg(long)]
+    pub holm: bool,
 }
 
 fn parse_shard(text: &str) -> Result<(usize, usize), String> {
@@ -115,7 +119,7 @@ pub fn run_studies(
     }
     let summaries = studies
         .iter()
-        .map(|study| summarise(study, options.seeds, &done))
+        .map(|study| summarise(study, options.seeds, &done, options.holm))
         .collect::<Result<Vec<StudySummary>, String>>()?;
     let table = readings.filter(|readings| readings.len() > 1).map(|readings| robustness(readings, &summaries));
     // The report is the default reading's; the other readings appear in the robustness table.
@@ -166,6 +170,7 @@ pub fn write_report(
     write_file(&out.join("report.md"), report.as_bytes(), true)?;
     write_file(&out.join("results.json"), json(summaries, robustness)?.as_bytes(), true)?;
     write_file(&out.join("results.csv"), csv(summaries).as_bytes(), true)?;
+    write_file(&out.join("comparisons.csv"), comparisons_csv(summaries).as_bytes(), true)?;
     let pictures = out.join("pictures");
     let mut written = Vec::new();
     let mut save = |name: String, svg: String| -> Result<(), String> {
@@ -205,7 +210,10 @@ pub fn write_report(
                     Some((experiment.label.clone(), *experiment.measures.get(&chart.measure)?))
                 })
                 .collect();
-            save(format!("{}-bars-{}", study.name, index + 1), bar_chart(&chart.title, &chart.measure, &bars))?;
+            save(
+                format!("{}-bars-{}", study.name, index + 1),
+                bar_chart(&chart.title, &measure_label(&chart.measure), &bars),
+            )?;
         }
         for index in &study.trajectories {
             let experiment = &study.experiments[*index];

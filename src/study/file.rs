@@ -5,10 +5,12 @@
 use crate::embedded::{self, Origin};
 use crate::inputs::{print_diagnostics, profile_library_for};
 use crate::study::readings::Reading;
+use crate::study::stats::{Verdict, DEFAULT_MIN_PAIRS};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use subsume_dsl::source::SourceFile;
 use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, SetupProblem};
+use subsume_runtime::run::measure_info::{measure_info, Direction};
 use subsume_runtime::run::report::RunReport;
 use toml::Spanned;
 
@@ -30,6 +32,9 @@ struct StudyFile {
     bars: Vec<BarsFile>,
     #[serde(default)]
     trajectories: Vec<Spanned<String>>,
+    /// The least paired seeds for a verdict (default 10).
+    #[serde(default)]
+    min_seeds: Option<usize>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -78,7 +83,10 @@ struct ComparisonFile {
     relative_to: Option<Spanned<String>>,
     a: Spanned<String>,
     b: Spanned<String>,
-    expect: Expectation,
+    expect: Spanned<Expectation>,
+    /// The equivalence margin, in the measure's unit; a tenth of B's mean when absent.
+    #[serde(default)]
+    margin: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -97,15 +105,31 @@ struct BarsFile {
     experiments: Vec<Spanned<String>>,
 }
 
-/// What a comparison claims: A ahead (larger), B ahead, or A not ahead. The variant names
-/// mirror the words of the study file (`a_ahead`, `b_ahead`, `a_not_ahead`).
-#[allow(clippy::enum_variant_names)]
+/// What a comparison claims, in the measure's own direction: A better or B better (for a
+/// measure that has a better direction), A higher or A lower (for one that has none, and for
+/// a `relative_to` difference), or the two equivalent within a margin ("does not help").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Expectation {
-    AAhead,
-    BAhead,
-    ANotAhead,
+    ABetter,
+    BBetter,
+    AHigher,
+    ALower,
+    Equivalent,
+}
+
+impl Expectation {
+    /// Whether a verdict bears the claim out.
+    pub fn holds(self, verdict: Verdict) -> bool {
+        matches!(
+            (self, verdict),
+            (Expectation::ABetter, Verdict::ABetter)
+                | (Expectation::BBetter, Verdict::AWorse)
+                | (Expectation::AHigher, Verdict::AHigher)
+                | (Expectation::ALower, Verdict::ALower)
+                | (Expectation::Equivalent, Verdict::Equivalent)
+        )
+    }
 }
 
 /// A checked study, ready to run.
@@ -128,6 +152,8 @@ pub struct Study {
     pub curves: Vec<Curve>,
     pub bars: Vec<Bars>,
     pub trajectories: Vec<usize>,
+    /// The least paired seeds for a verdict.
+    pub min_seeds: usize,
 }
 
 /// One experiment of a study: a checked run setup under the study's name for it.
@@ -169,6 +195,9 @@ pub struct Comparison {
     pub a: String,
     pub b: String,
     pub expect: Expectation,
+    /// The equivalence margin stated for this claim, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
 }
 
 #[derive(Debug, Clone)]
@@ -303,6 +332,32 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
                 check_measure(a, relative, &mut problems);
                 check_measure(b, relative, &mut problems);
             }
+            let direction = comparison_direction(comparison.measure.get_ref(), comparison.relative_to.is_some());
+            let expect = *comparison.expect.get_ref();
+            let directional = matches!(expect, Expectation::ABetter | Expectation::BBetter);
+            if directional && direction == Direction::Neither {
+                problems.push(format!(
+                    "{}: `{}` has no better direction{}; expect `a_higher` or `a_lower` instead",
+                    located.at(&comparison.expect),
+                    comparison.measure.get_ref(),
+                    if comparison.relative_to.is_some() { " once taken relative to another measure" } else { "" }
+                ));
+            }
+            if matches!(expect, Expectation::AHigher | Expectation::ALower) && direction != Direction::Neither {
+                problems.push(format!(
+                    "{}: `{}` has a better direction; expect `a_better` or `b_better` instead",
+                    located.at(&comparison.expect),
+                    comparison.measure.get_ref()
+                ));
+            }
+            if let Some(margin) = comparison.margin {
+                if !(margin.is_finite() && margin > 0.0) {
+                    problems.push(format!(
+                        "{}: `margin` must be a positive number, found {margin}",
+                        located.at(&comparison.expect)
+                    ));
+                }
+            }
             comparisons.push(Comparison {
                 claim: comparison.claim.clone(),
                 source: comparison.source.clone(),
@@ -310,7 +365,8 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
                 relative_to: comparison.relative_to.as_ref().map(|relative| relative.get_ref().clone()),
                 a: comparison.a.get_ref().clone(),
                 b: comparison.b.get_ref().clone(),
-                expect: comparison.expect,
+                expect: *comparison.expect.get_ref(),
+                margin: comparison.margin,
             });
         }
     }
@@ -369,7 +425,17 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
         curves,
         bars,
         trajectories,
+        min_seeds: parsed.min_seeds.unwrap_or(DEFAULT_MIN_PAIRS),
     })
+}
+
+/// Which way a comparison's quantity improves: its measure's direction, or none for a
+/// difference of two measures.
+pub fn comparison_direction(measure: &str, relative: bool) -> Direction {
+    if relative {
+        return Direction::Neither;
+    }
+    measure_info(measure).map_or(Direction::Neither, |(info, _)| info.direction)
 }
 
 /// The measures a run of this experiment reports.
@@ -491,7 +557,7 @@ fn load_experiment(
 }
 
 /// FNV-1a over the text, as 16 hex digits: stable across platforms and versions.
-fn fingerprint(text: &str) -> String {
+pub fn fingerprint(text: &str) -> String {
     let hash = text
         .bytes()
         .fold(0xcbf2_9ce4_8422_2325u64, |hash, byte| (hash ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3));

@@ -10,32 +10,35 @@ use crate::study::write::format_estimate;
 use serde::Serialize;
 use std::fmt::Write;
 
-/// What became of a published direction under one reading.
+/// What became of a published claim under one reading.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Outcome {
     Holds,
-    /// The interval of the difference contains zero.
-    NoDifference,
-    /// The other direction is found.
-    Reversed,
+    /// No firm verdict either way: inconclusive, too few seeds, or constant.
+    Inconclusive,
+    /// A direction was claimed, and the two are equivalent within the margin.
+    Equivalent,
+    /// The other direction is found, or a difference where equivalence was claimed.
+    Contradicted,
 }
 
 impl Outcome {
     fn of(result: &ComparisonResult) -> Outcome {
-        // A claim that A is not ahead fails only on a firm "A ahead", which is its reverse.
-        match (result.holds, result.verdict) {
+        match (result.holds, result.paired.verdict) {
             (true, _) => Outcome::Holds,
-            (false, Verdict::NoDifference) => Outcome::NoDifference,
-            (false, _) => Outcome::Reversed,
+            (false, Verdict::Inconclusive | Verdict::TooFewSeeds | Verdict::Constant) => Outcome::Inconclusive,
+            (false, Verdict::Equivalent) => Outcome::Equivalent,
+            (false, _) => Outcome::Contradicted,
         }
     }
 
     fn word(self) -> &'static str {
         match self {
             Outcome::Holds => "holds",
-            Outcome::NoDifference => "no difference",
-            Outcome::Reversed => "**reversed**",
+            Outcome::Inconclusive => "inconclusive",
+            Outcome::Equivalent => "equivalent",
+            Outcome::Contradicted => "**contradicted**",
         }
     }
 }
@@ -84,7 +87,7 @@ pub fn robustness(readings: &[Reading], summaries: &[StudySummary]) -> Robustnes
                 study: base.name.clone(),
                 claim: comparison.comparison.claim.clone(),
                 source: comparison.comparison.source.clone(),
-                default_difference: comparison.diff,
+                default_difference: comparison.paired.difference,
                 outcomes,
             });
         }
@@ -128,7 +131,8 @@ impl Robustness {
             }
             let _ = writeln!(out);
         }
-        let _ = writeln!(out, "\n| reading | holds | no difference | reversed |\n|---|---|---|---|");
+        let _ =
+            writeln!(out, "\n| reading | holds | inconclusive | equivalent | contradicted |\n|---|---|---|---|---|");
         for (index, reading) in self.readings.iter().enumerate() {
             let count = |wanted: Outcome| {
                 self.rows
@@ -138,11 +142,12 @@ impl Robustness {
             };
             let _ = writeln!(
                 out,
-                "| `{}` | {} | {} | {} |",
+                "| `{}` | {} | {} | {} | {} |",
                 reading.id,
                 count(Outcome::Holds),
-                count(Outcome::NoDifference),
-                count(Outcome::Reversed)
+                count(Outcome::Inconclusive),
+                count(Outcome::Equivalent),
+                count(Outcome::Contradicted)
             );
         }
         let always: Vec<&Row> = self
@@ -160,42 +165,42 @@ impl Robustness {
 mod tests {
     use super::*;
     use crate::study::file::{Comparison, Expectation};
+    use crate::study::stats::{compare, Judgement};
+    use subsume_runtime::run::measure_info::Direction;
 
-    fn result(expect: Expectation, interval: [f64; 2]) -> ComparisonResult {
-        let diff = Estimate { mean: (interval[0] + interval[1]) / 2.0, ci95: interval, n: 10 };
-        let verdict = Verdict::of(&diff);
-        let holds = match expect {
-            Expectation::AAhead => verdict == Verdict::AAhead,
-            Expectation::BAhead => verdict == Verdict::BAhead,
-            Expectation::ANotAhead => verdict != Verdict::AAhead,
-        };
+    fn result(expect: Expectation, a: &[f64], b: &[f64]) -> ComparisonResult {
+        let paired = compare(a, b, Judgement { direction: Direction::HigherIsBetter, margin: None, min_pairs: 3 });
         ComparisonResult {
             comparison: Comparison {
                 claim: "c".into(),
                 source: "s".into(),
-                measure: "measures.moves".into(),
+                measure: "measures.distance_ft".into(),
                 relative_to: None,
                 a: "a".into(),
                 b: "b".into(),
                 expect,
+                margin: None,
             },
-            a_estimate: diff,
-            b_estimate: diff,
-            diff,
-            p_a_beats_b: 0.5,
-            verdict,
-            holds,
+            a_estimate: paired.difference,
+            b_estimate: paired.difference,
+            holds: expect.holds(paired.verdict),
+            paired,
+            seeds: vec![1, 2, 3, 4],
+            a_values: a.to_vec(),
+            b_values: b.to_vec(),
         }
     }
 
     #[test]
-    fn outcomes_follow_the_expected_direction() {
-        assert_eq!(Outcome::of(&result(Expectation::AAhead, [1.0, 2.0])), Outcome::Holds);
-        assert_eq!(Outcome::of(&result(Expectation::AAhead, [-1.0, 2.0])), Outcome::NoDifference);
-        assert_eq!(Outcome::of(&result(Expectation::AAhead, [-2.0, -1.0])), Outcome::Reversed);
-        assert_eq!(Outcome::of(&result(Expectation::BAhead, [-2.0, -1.0])), Outcome::Holds);
-        assert_eq!(Outcome::of(&result(Expectation::BAhead, [1.0, 2.0])), Outcome::Reversed);
-        assert_eq!(Outcome::of(&result(Expectation::ANotAhead, [1.0, 2.0])), Outcome::Reversed);
-        assert_eq!(Outcome::of(&result(Expectation::ANotAhead, [-1.0, 2.0])), Outcome::Holds);
+    fn outcomes_follow_the_claim() {
+        let (high, low) = ([13.0, 14.0, 15.0, 14.0], [10.0, 10.5, 11.0, 10.0]);
+        let (same, wide) = ([10.1, 9.9, 10.1, 9.9], [10.0, 10.0, 10.0, 10.0]);
+        assert_eq!(Outcome::of(&result(Expectation::ABetter, &high, &low)), Outcome::Holds);
+        assert_eq!(Outcome::of(&result(Expectation::BBetter, &high, &low)), Outcome::Contradicted);
+        assert_eq!(Outcome::of(&result(Expectation::ABetter, &same, &wide)), Outcome::Equivalent);
+        assert_eq!(Outcome::of(&result(Expectation::Equivalent, &same, &wide)), Outcome::Holds);
+        assert_eq!(Outcome::of(&result(Expectation::Equivalent, &high, &low)), Outcome::Contradicted);
+        let mixed = [15.0, 5.0, 15.0, 5.0];
+        assert_eq!(Outcome::of(&result(Expectation::ABetter, &mixed, &wide)), Outcome::Inconclusive);
     }
 }

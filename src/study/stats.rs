@@ -1,106 +1,326 @@
-//! Honest statistics over seeds: means with Student-t 95% intervals, paired differences with
-//! a percentile bootstrap interval, and the probability that A beats B as rliable defines it.
+//! Statistics a reviewer accepts. Every quantity has one method, named in the output:
+//! - the mean of a measure over seeds: a Student-t 95% interval for an unbounded measure, a
+//!   seeded percentile bootstrap for a bounded one (its interval never leaves the range);
+//! - a paired comparison: the mean of the per-seed differences A - B with a seeded percentile
+//!   bootstrap 95% interval (and a 90% one for equivalence), a sign-flip randomisation p-value
+//!   (for Holm's correction), and two probabilities of improvement, paired and unpaired;
+//! - a verdict that knows the measure's direction: better, worse, higher, lower, equivalent
+//!   within a margin (two one-sided tests, in their interval-inclusion form), inconclusive, too
+//!   few seeds, or constant;
+//! - a prediction interval for one more run, to ask whether a single published run is a value
+//!   our runs could give.
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{ContinuousCDF, StudentsT};
+use subsume_runtime::run::measure_info::{Direction, Range};
 
-/// A mean and its 95% confidence interval over `n` values.
+/// How an interval was made.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntervalMethod {
+    StudentT,
+    BootstrapPercentile,
+    /// Fewer than two values: no interval.
+    None,
+}
+
+/// A mean and its 95% interval over `n` values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
     pub mean: f64,
     pub ci95: [f64; 2],
     pub n: usize,
+    pub method: IntervalMethod,
 }
 
-/// The mean of the values with a t interval; a single value has an interval of itself.
+/// Resamples of every bootstrap here.
+pub const BOOTSTRAP_RESAMPLES: usize = 4000;
+
+/// The seed of every resampling, so that every interval is the same on every run.
+const RESAMPLING_SEED: u64 = 0x5eed_b007;
+
+fn undefined(n: usize) -> Estimate {
+    Estimate { mean: f64::NAN, ci95: [f64::NAN, f64::NAN], n, method: IntervalMethod::None }
+}
+
+fn mean_of(values: &[f64]) -> f64 {
+    values.iter().sum::<f64>() / values.len() as f64
+}
+
+/// The two-sided `level` quantile of Student's t with `freedom` degrees of freedom.
+fn t_quantile(level: f64, freedom: usize) -> f64 {
+    StudentsT::new(0.0, 1.0, freedom as f64).map_or(1.96, |t| t.inverse_cdf(0.5 + level / 2.0))
+}
+
+/// The mean of the values with a Student-t 95% interval (no interval for fewer than two).
 pub fn estimate(values: &[f64]) -> Estimate {
     let n = values.len();
     if n == 0 {
-        return Estimate { mean: f64::NAN, ci95: [f64::NAN, f64::NAN], n };
+        return undefined(0);
     }
-    let mean = values.iter().sum::<f64>() / n as f64;
+    let mean = mean_of(values);
     if n == 1 {
-        return Estimate { mean, ci95: [mean, mean], n };
+        return Estimate { mean, ci95: [f64::NAN, f64::NAN], n, method: IntervalMethod::None };
     }
     let variance = values.iter().map(|value| (value - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    let critical = StudentsT::new(0.0, 1.0, (n - 1) as f64).map_or(1.96, |t| t.inverse_cdf(0.975));
-    let half = critical * (variance / n as f64).sqrt();
-    Estimate { mean, ci95: [mean - half, mean + half], n }
+    let half = t_quantile(0.95, n - 1) * (variance / n as f64).sqrt();
+    Estimate { mean, ci95: [mean - half, mean + half], n, method: IntervalMethod::StudentT }
 }
 
-/// Resamples used for the bootstrap interval of a paired difference.
-pub const BOOTSTRAP_RESAMPLES: usize = 4000;
-
-/// The mean of the paired differences `a[i] - b[i]` with a 95% percentile bootstrap interval.
-/// The resampling generator is seeded, so the interval is reproducible.
-pub fn paired_difference(a: &[f64], b: &[f64]) -> Estimate {
-    let differences: Vec<f64> = a.iter().zip(b).map(|(a, b)| a - b).collect();
-    let n = differences.len();
-    if n == 0 {
-        return Estimate { mean: f64::NAN, ci95: [f64::NAN, f64::NAN], n };
+/// The mean of a measure's values with the interval its range calls for.
+pub fn estimate_in(values: &[f64], range: Range) -> Estimate {
+    if !range.is_bounded() || values.len() < 2 {
+        return estimate(values);
     }
-    let mean = differences.iter().sum::<f64>() / n as f64;
-    let mut rng = Pcg64Mcg::seed_from_u64(0x5eed_b007);
+    let [low, high] = bootstrap_interval(values, 0.95);
+    Estimate { mean: mean_of(values), ci95: [low, high], n: values.len(), method: IntervalMethod::BootstrapPercentile }
+}
+
+/// Percentile bootstrap interval of the mean at `level`, from a fixed seed.
+fn bootstrap_interval(values: &[f64], level: f64) -> [f64; 2] {
+    let n = values.len();
+    let mut rng = Pcg64Mcg::seed_from_u64(RESAMPLING_SEED);
     let mut means: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
-        .map(|_| (0..n).map(|_| differences[rng.random_range(0..n)]).sum::<f64>() / n as f64)
+        .map(|_| (0..n).map(|_| values[rng.random_range(0..n)]).sum::<f64>() / n as f64)
         .collect();
     means.sort_by(f64::total_cmp);
     let at = |quantile: f64| {
         means[((quantile * (BOOTSTRAP_RESAMPLES - 1) as f64).round() as usize).min(BOOTSTRAP_RESAMPLES - 1)]
     };
-    Estimate { mean, ci95: [at(0.025), at(0.975)], n }
+    [at((1.0 - level) / 2.0), at((1.0 + level) / 2.0)]
 }
 
-/// rliable's probability of improvement: P(X > Y) + P(X = Y) / 2 over every pair of a run of
-/// A and a run of B.
-pub fn probability_a_beats_b(a: &[f64], b: &[f64]) -> f64 {
+/// A 95% prediction interval for one more run: mean +- t s sqrt(1 + 1/n).
+pub fn prediction_interval(values: &[f64]) -> Option<[f64; 2]> {
+    let n = values.len();
+    if n < 2 {
+        return None;
+    }
+    let mean = mean_of(values);
+    let sd = (values.iter().map(|value| (value - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
+    let half = t_quantile(0.95, n - 1) * sd * (1.0 + 1.0 / n as f64).sqrt();
+    Some([mean - half, mean + half])
+}
+
+/// rliable's probability of improvement, unpaired: P(X > Y) + P(X = Y) / 2 over every pair of
+/// a run of A and a run of B.
+pub fn probability_of_improvement(a: &[f64], b: &[f64]) -> f64 {
     if a.is_empty() || b.is_empty() {
         return f64::NAN;
     }
-    let score: f64 = a
-        .iter()
-        .flat_map(|x| {
-            b.iter().map(move |y| {
-                if x > y {
-                    1.0
-                } else if x == y {
-                    0.5
-                } else {
-                    0.0
-                }
-            })
-        })
-        .sum();
+    let score: f64 = a.iter().flat_map(|x| b.iter().map(move |y| win(*x, *y))).sum();
     score / (a.len() * b.len()) as f64
 }
 
+/// The paired probability of improvement: the share of seeds on which A beats B (ties half).
+pub fn paired_probability_of_improvement(a: &[f64], b: &[f64]) -> f64 {
+    if a.is_empty() {
+        return f64::NAN;
+    }
+    a.iter().zip(b).map(|(x, y)| win(*x, *y)).sum::<f64>() / a.len() as f64
+}
+
+fn win(x: f64, y: f64) -> f64 {
+    if x > y {
+        1.0
+    } else if x == y {
+        0.5
+    } else {
+        0.0
+    }
+}
+
+/// Flips drawn for the randomisation test past [`EXACT_FLIPS_UP_TO`] pairs.
+const RANDOM_FLIPS: usize = 20_000;
+
+/// Up to this many pairs, every sign pattern is enumerated.
+const EXACT_FLIPS_UP_TO: usize = 16;
+
+/// Two-sided sign-flip randomisation p-value of the paired differences' mean: under no
+/// effect each difference is as likely negative as positive. Exact for up to 16 pairs, else
+/// from seeded random flips (with the observed pattern counted, so it is never 0).
+pub fn sign_flip_p_value(differences: &[f64]) -> f64 {
+    let n = differences.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    let observed = differences.iter().sum::<f64>().abs();
+    // A hair of tolerance so that the observed pattern itself always counts.
+    let tolerance = 1e-12 * (1.0 + observed);
+    let at_least = |sum: f64| sum.abs() >= observed - tolerance;
+    if n <= EXACT_FLIPS_UP_TO {
+        let patterns = 1u32 << n;
+        let extreme = (0..patterns)
+            .filter(|pattern| {
+                at_least(
+                    differences.iter().enumerate().map(|(i, d)| if pattern & (1 << i) != 0 { -d } else { *d }).sum(),
+                )
+            })
+            .count();
+        return extreme as f64 / f64::from(patterns);
+    }
+    let mut rng = Pcg64Mcg::seed_from_u64(RESAMPLING_SEED);
+    let extreme = (0..RANDOM_FLIPS)
+        .filter(|_| at_least(differences.iter().map(|d| if rng.random::<bool>() { -d } else { *d }).sum()))
+        .count();
+    (extreme + 1) as f64 / (RANDOM_FLIPS + 1) as f64
+}
+
+/// Holm's step-down correction: adjusted p-values in the input order.
+pub fn holm(p_values: &[f64]) -> Vec<f64> {
+    let m = p_values.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|a, b| p_values[*a].total_cmp(&p_values[*b]));
+    let mut adjusted = vec![f64::NAN; m];
+    let mut running = 0.0f64;
+    for (rank, index) in order.into_iter().enumerate() {
+        running = running.max(((m - rank) as f64 * p_values[index]).min(1.0));
+        adjusted[index] = running;
+    }
+    adjusted
+}
+
+/// What a paired comparison finds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
-    AAhead,
-    BAhead,
-    NoDifference,
+    ABetter,
+    AWorse,
+    /// For a measure without a better direction.
+    AHigher,
+    ALower,
+    /// The 90% interval of the difference lies within the margin.
+    Equivalent,
+    Inconclusive,
+    /// Fewer paired seeds than the minimum: no verdict is given.
+    TooFewSeeds,
+    /// Both arms gave one and the same value on every seed.
+    Constant,
 }
 
 impl Verdict {
-    /// A is ahead when the whole interval of the difference is above zero, B when below.
-    pub fn of(difference: &Estimate) -> Verdict {
-        if difference.ci95[0] > 0.0 {
-            Verdict::AAhead
-        } else if difference.ci95[1] < 0.0 {
-            Verdict::BAhead
-        } else {
-            Verdict::NoDifference
-        }
-    }
-
     pub fn describe(self) -> &'static str {
         match self {
-            Verdict::AAhead => "A ahead",
-            Verdict::BAhead => "B ahead",
-            Verdict::NoDifference => "no difference at this sample size",
+            Verdict::ABetter => "A better",
+            Verdict::AWorse => "A worse",
+            Verdict::AHigher => "A higher",
+            Verdict::ALower => "A lower",
+            Verdict::Equivalent => "equivalent",
+            Verdict::Inconclusive => "inconclusive",
+            Verdict::TooFewSeeds => "too few seeds",
+            Verdict::Constant => "constant",
+        }
+    }
+}
+
+/// The least paired seeds for any verdict, unless a study or `ab` says otherwise.
+pub const DEFAULT_MIN_PAIRS: usize = 10;
+
+/// chosen: without a margin stated for a claim, two arms are equivalent when their difference
+/// stays within a tenth of the reference arm's mean; a smaller difference is not one these
+/// papers would call an effect.
+pub const DEFAULT_RELATIVE_MARGIN: f64 = 0.1;
+
+/// How a comparison is judged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Judgement {
+    pub direction: Direction,
+    /// Equivalence margin, absolute; `None` to use [`DEFAULT_RELATIVE_MARGIN`] of B's mean.
+    pub margin: Option<f64>,
+    pub min_pairs: usize,
+}
+
+/// Everything a paired comparison of A and B reports.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Paired {
+    /// A - B over the paired seeds, with its 95% percentile bootstrap interval.
+    pub difference: Estimate,
+    /// The 90% percentile bootstrap interval of A - B (two one-sided tests at 5%).
+    pub difference_ci90: [f64; 2],
+    /// The equivalence margin used.
+    pub margin: f64,
+    pub p_improvement_paired: f64,
+    pub p_improvement_unpaired: f64,
+    /// Two-sided sign-flip randomisation p-value, and after Holm's correction when applied.
+    pub p_value: f64,
+    pub p_value_holm: Option<f64>,
+    pub verdict: Verdict,
+}
+
+/// Compares paired values (`a[i]` and `b[i]` from seed i).
+pub fn compare(a: &[f64], b: &[f64], judgement: Judgement) -> Paired {
+    let differences: Vec<f64> = a.iter().zip(b).map(|(a, b)| a - b).collect();
+    let n = differences.len();
+    let margin = judgement.margin.unwrap_or_else(|| DEFAULT_RELATIVE_MARGIN * mean_of(b).abs());
+    if n == 0 {
+        return Paired {
+            difference: undefined(0),
+            difference_ci90: [f64::NAN, f64::NAN],
+            margin,
+            p_improvement_paired: f64::NAN,
+            p_improvement_unpaired: f64::NAN,
+            p_value: f64::NAN,
+            p_value_holm: None,
+            verdict: Verdict::TooFewSeeds,
+        };
+    }
+    let (difference, difference_ci90) = if n >= 2 {
+        let [low, high] = bootstrap_interval(&differences, 0.95);
+        let ci90 = bootstrap_interval(&differences, 0.90);
+        (
+            Estimate { mean: mean_of(&differences), ci95: [low, high], n, method: IntervalMethod::BootstrapPercentile },
+            ci90,
+        )
+    } else {
+        (Estimate { mean: differences[0], ci95: [f64::NAN, f64::NAN], n, method: IntervalMethod::None }, [f64::NAN; 2])
+    };
+    let constant = a.iter().chain(b).all(|value| *value == a[0]);
+    let verdict = if constant {
+        Verdict::Constant
+    } else if n < judgement.min_pairs.max(2) {
+        Verdict::TooFewSeeds
+    } else {
+        directional(&difference, difference_ci90, margin, judgement.direction)
+    };
+    Paired {
+        difference,
+        difference_ci90,
+        margin,
+        p_improvement_paired: paired_probability_of_improvement(a, b),
+        p_improvement_unpaired: probability_of_improvement(a, b),
+        p_value: sign_flip_p_value(&differences),
+        p_value_holm: None,
+        verdict,
+    }
+}
+
+fn directional(difference: &Estimate, ci90: [f64; 2], margin: f64, direction: Direction) -> Verdict {
+    let higher = difference.ci95[0] > 0.0;
+    let lower = difference.ci95[1] < 0.0;
+    match (higher, lower, direction) {
+        (true, _, Direction::HigherIsBetter) | (_, true, Direction::LowerIsBetter) => Verdict::ABetter,
+        (true, _, Direction::LowerIsBetter) | (_, true, Direction::HigherIsBetter) => Verdict::AWorse,
+        (true, _, Direction::Neither) => Verdict::AHigher,
+        (_, true, Direction::Neither) => Verdict::ALower,
+        _ if -margin <= ci90[0] && ci90[1] <= margin => Verdict::Equivalent,
+        _ => Verdict::Inconclusive,
+    }
+}
+
+impl Paired {
+    /// Applies Holm's correction to a family of comparisons: a firm direction stands only if
+    /// its adjusted p-value is below 5% as well.
+    pub fn correct_family(family: &mut [&mut Paired]) {
+        let adjusted = holm(&family.iter().map(|paired| paired.p_value).collect::<Vec<_>>());
+        for (paired, p) in family.iter_mut().zip(adjusted) {
+            paired.p_value_holm = Some(p);
+            let firm =
+                matches!(paired.verdict, Verdict::ABetter | Verdict::AWorse | Verdict::AHigher | Verdict::ALower);
+            if firm && p >= 0.05 {
+                paired.verdict = Verdict::Inconclusive;
+            }
         }
     }
 }
@@ -109,25 +329,100 @@ impl Verdict {
 mod tests {
     use super::*;
 
+    fn judged(direction: Direction) -> Judgement {
+        Judgement { direction, margin: None, min_pairs: 3 }
+    }
+
     #[test]
     fn a_t_interval_computed_by_hand() {
         // Mean 2, sample sd 1, n 3: half width t(0.975, 2) * 1 / sqrt 3 = 4.303 / 1.732 = 2.484.
         let estimate = estimate(&[1.0, 2.0, 3.0]);
         assert_eq!(estimate.mean, 2.0);
         assert!((estimate.ci95[1] - 2.0 - 2.4842).abs() < 1e-3, "{estimate:?}");
+        assert!(super::estimate(&[5.0]).ci95[0].is_nan(), "one value has no interval");
     }
 
     #[test]
-    fn probability_of_improvement_counts_ties_as_half() {
-        // Pairs (2,1) win, (2,3) lose, (3,1) win, (3,3) tie: 2.5 of 4.
-        assert_eq!(probability_a_beats_b(&[2.0, 3.0], &[1.0, 3.0]), 2.5 / 4.0);
+    fn a_bounded_measure_never_gets_an_interval_outside_its_range() {
+        // Mostly zeros: a t interval would go below zero, the bootstrap cannot.
+        let values = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.4, 0.0];
+        assert!(estimate(&values).ci95[0] < 0.0);
+        let bounded = estimate_in(&values, Range::Percentage);
+        assert!(bounded.ci95[0] >= 0.0 && bounded.ci95[1] <= 100.0, "{bounded:?}");
+        assert_eq!(bounded.method, IntervalMethod::BootstrapPercentile);
+        assert_eq!(estimate_in(&values, Range::Unbounded).method, IntervalMethod::StudentT);
     }
 
     #[test]
-    fn verdicts_follow_the_interval() {
-        let ahead = paired_difference(&[3.0, 4.0, 5.0, 4.0], &[1.0, 1.5, 2.0, 1.0]);
-        assert_eq!(Verdict::of(&ahead), Verdict::AAhead);
-        let mixed = paired_difference(&[1.0, 2.0, 1.0, 2.0], &[2.0, 1.0, 2.0, 1.0]);
-        assert_eq!(Verdict::of(&mixed), Verdict::NoDifference);
+    fn a_prediction_interval_by_hand() {
+        // Mean 2, sd 1, n 3: 4.303 x 1 x sqrt(4/3) = 4.969.
+        let [low, high] = prediction_interval(&[1.0, 2.0, 3.0]).unwrap();
+        assert!((high - 2.0 - 4.9686).abs() < 1e-3 && (2.0 - low - 4.9686).abs() < 1e-3);
+    }
+
+    #[test]
+    fn probabilities_of_improvement_paired_and_unpaired() {
+        // Unpaired: pairs (2,1) win, (2,3) lose, (3,1) win, (3,3) tie: 2.5 of 4.
+        assert_eq!(probability_of_improvement(&[2.0, 3.0], &[1.0, 3.0]), 2.5 / 4.0);
+        // Paired: seed 1 (2 vs 1) win, seed 2 (3 vs 3) tie: 1.5 of 2.
+        assert_eq!(paired_probability_of_improvement(&[2.0, 3.0], &[1.0, 3.0]), 0.75);
+    }
+
+    #[test]
+    fn the_sign_flip_test_is_exact_for_few_pairs() {
+        // Four positive differences: of 16 sign patterns, only all-plus and all-minus reach the
+        // observed |sum|, so p = 2 / 16.
+        assert_eq!(sign_flip_p_value(&[1.0, 2.0, 3.0, 4.0]), 0.125);
+        // Differences that cancel: every pattern is at least as extreme as a zero sum.
+        assert_eq!(sign_flip_p_value(&[1.0, -1.0]), 1.0);
+    }
+
+    #[test]
+    fn holm_matches_a_worked_example() {
+        // p = 0.01, 0.04, 0.03, 0.005 (m = 4): sorted 0.005, 0.01, 0.03, 0.04 get 4x, 3x, 2x, 1x
+        // = 0.02, 0.03, 0.06, 0.04 -> running maximum 0.02, 0.03, 0.06, 0.06.
+        let adjusted = holm(&[0.01, 0.04, 0.03, 0.005]);
+        let expected = [0.03, 0.06, 0.06, 0.02];
+        for (got, want) in adjusted.iter().zip(expected) {
+            assert!((got - want).abs() < 1e-12, "{adjusted:?}");
+        }
+    }
+
+    #[test]
+    fn verdicts_know_the_direction_and_the_sample_size() {
+        let a = [3.0, 4.0, 5.0, 4.0];
+        let b = [1.0, 1.5, 2.0, 1.0];
+        assert_eq!(compare(&a, &b, judged(Direction::HigherIsBetter)).verdict, Verdict::ABetter);
+        assert_eq!(compare(&a, &b, judged(Direction::LowerIsBetter)).verdict, Verdict::AWorse);
+        assert_eq!(compare(&a, &b, judged(Direction::Neither)).verdict, Verdict::AHigher);
+        let few = Judgement { direction: Direction::HigherIsBetter, margin: None, min_pairs: 10 };
+        assert_eq!(compare(&a, &b, few).verdict, Verdict::TooFewSeeds);
+        assert_eq!(compare(&[2.0, 2.0, 2.0], &[2.0, 2.0, 2.0], judged(Direction::Neither)).verdict, Verdict::Constant);
+    }
+
+    #[test]
+    fn equivalence_needs_the_whole_90_percent_interval_inside_the_margin() {
+        // Differences of +-0.1 around 10: inside a margin of 1 (a tenth of 10), equivalent.
+        let b = [10.0, 10.0, 10.0, 10.0, 10.0, 10.0];
+        let a = [10.1, 9.9, 10.1, 9.9, 10.0, 10.0];
+        assert_eq!(compare(&a, &b, judged(Direction::HigherIsBetter)).verdict, Verdict::Equivalent);
+        // The same centre with differences of +-5: the interval reaches past 1, inconclusive.
+        let wide = [15.0, 5.0, 15.0, 5.0, 10.0, 10.0];
+        assert_eq!(compare(&wide, &b, judged(Direction::HigherIsBetter)).verdict, Verdict::Inconclusive);
+        let tight = Judgement { direction: Direction::HigherIsBetter, margin: Some(0.01), min_pairs: 3 };
+        assert_eq!(compare(&a, &b, tight).verdict, Verdict::Inconclusive, "a margin stated for the claim wins");
+    }
+
+    #[test]
+    fn holm_can_withdraw_a_firm_verdict() {
+        let a = [3.0, 4.0, 5.0];
+        let b = [1.0, 1.5, 2.0];
+        let mut first = compare(&a, &b, judged(Direction::HigherIsBetter));
+        let mut second = compare(&a, &b, judged(Direction::HigherIsBetter));
+        assert_eq!(first.verdict, Verdict::ABetter);
+        // Three pairs: the exact p-value is 2 / 8 = 0.25, above 5% whatever the correction.
+        Paired::correct_family(&mut [&mut first, &mut second]);
+        assert_eq!(first.verdict, Verdict::Inconclusive);
+        assert_eq!(first.p_value_holm, Some(0.5));
     }
 }

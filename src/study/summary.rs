@@ -2,10 +2,11 @@
 //! published figure beside ours; each published comparison with its paired verdict.
 
 use crate::study::execute::SeedRuns;
-use crate::study::file::{Comparison, Expectation, Figure, Study};
-use crate::study::stats::{estimate, paired_difference, probability_a_beats_b, Estimate, Verdict};
+use crate::study::file::{comparison_direction, Comparison, Figure, Study};
+use crate::study::stats::{compare, estimate, estimate_in, prediction_interval, Estimate, Judgement, Paired};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use subsume_runtime::run::measure_info::{measure_info, Range};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StudySummary {
@@ -39,8 +40,11 @@ pub struct FigureResult {
     #[serde(flatten)]
     pub figure: Figure,
     pub ours: Option<Estimate>,
-    /// Whether the published figure lies inside our interval.
-    pub published_within_ci: Option<bool>,
+    /// Where 95% of single runs like ours fall: a published figure is one run, so it is
+    /// compared with this, not with the interval of our mean.
+    pub prediction95: Option<[f64; 2]>,
+    /// Whether the published figure lies inside the prediction interval.
+    pub published_within_prediction: Option<bool>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -50,10 +54,13 @@ pub struct ComparisonResult {
     pub comparison: Comparison,
     pub a_estimate: Estimate,
     pub b_estimate: Estimate,
-    pub diff: Estimate,
-    pub p_a_beats_b: f64,
-    pub verdict: Verdict,
+    #[serde(flatten)]
+    pub paired: Paired,
     pub holds: bool,
+    /// The paired seeds and each arm's value on them, for recomputing anything.
+    pub seeds: Vec<u64>,
+    pub a_values: Vec<f64>,
+    pub b_values: Vec<f64>,
 }
 
 /// Values of one measure of one experiment, by seed (seeds where it is undefined are absent).
@@ -66,8 +73,21 @@ fn values_by_seed(runs: &[&SeedRuns], experiment: &str, measure: &str) -> BTreeM
         .collect()
 }
 
+/// The range of a measure's values, by its full name (unbounded when unknown).
+fn range_of(measure: &str) -> Range {
+    measure_info(measure).map_or(Range::Unbounded, |(info, _)| info.range)
+}
+
+/// An interval cut to the measure's range: a count is never negative.
+fn clamp_to(measure: &str, low: f64, high: f64) -> [f64; 2] {
+    let (floor, ceiling) = range_of(measure).bounds();
+    let clamp = |value: f64| value.max(floor.unwrap_or(f64::NEG_INFINITY)).min(ceiling.unwrap_or(f64::INFINITY));
+    [clamp(low), clamp(high)]
+}
+
 /// Summarises one study from its seeds' runs. Every seed `1..=seeds` must be present once.
-pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns]) -> Result<StudySummary, String> {
+/// With `holm`, the study's comparisons are one family under Holm's correction.
+pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns], holm: bool) -> Result<StudySummary, String> {
     let mut runs: Vec<&SeedRuns> = all_runs.iter().filter(|runs| runs.study == study.name).collect();
     if let Some(stale) = runs.iter().find(|runs| runs.fingerprint != study.fingerprint) {
         return Err(format!(
@@ -101,7 +121,7 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns]) -> Result<S
             .iter()
             .map(|name| {
                 let values: Vec<f64> = values_by_seed(&runs, &experiment.id, name).into_values().collect();
-                (name.clone(), estimate(&values))
+                (name.clone(), estimate_in(&values, range_of(name)))
             })
             .collect();
         let mut curves = BTreeMap::new();
@@ -143,16 +163,19 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns]) -> Result<S
                 .get(&figure.experiment)
                 .and_then(|summary: &ExperimentSummary| summary.measures.get(&figure.measure))
                 .copied();
+            let values: Vec<f64> = values_by_seed(&runs, &figure.experiment, &figure.measure).into_values().collect();
+            let prediction95 = prediction_interval(&values).map(|[low, high]| clamp_to(&figure.measure, low, high));
             FigureResult {
                 figure: figure.clone(),
-                published_within_ci: ours
+                published_within_prediction: prediction95
                     .filter(|_| figure.reproducible)
-                    .map(|ours| ours.ci95[0] <= figure.published && figure.published <= ours.ci95[1]),
+                    .map(|[low, high]| low <= figure.published && figure.published <= high),
+                prediction95,
                 ours,
             }
         })
         .collect();
-    let comparisons = study
+    let mut comparisons: Vec<ComparisonResult> = study
         .comparisons
         .iter()
         .map(|comparison| {
@@ -168,26 +191,34 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns]) -> Result<S
             };
             let (a, b) = (compared(&comparison.a), compared(&comparison.b));
             // Pair by seed: seed i gave both arms the same starts.
-            let paired: Vec<(f64, f64)> = a.iter().filter_map(|(seed, x)| b.get(seed).map(|y| (*x, *y))).collect();
-            let (xs, ys): (Vec<f64>, Vec<f64>) = paired.into_iter().unzip();
-            let diff = paired_difference(&xs, &ys);
-            let verdict = Verdict::of(&diff);
-            let holds = match comparison.expect {
-                Expectation::AAhead => verdict == Verdict::AAhead,
-                Expectation::BAhead => verdict == Verdict::BAhead,
-                Expectation::ANotAhead => verdict != Verdict::AAhead,
-            };
+            let paired: Vec<(u64, f64, f64)> =
+                a.iter().filter_map(|(seed, x)| b.get(seed).map(|y| (*seed, *x, *y))).collect();
+            let seeds: Vec<u64> = paired.iter().map(|(seed, _, _)| *seed).collect();
+            let xs: Vec<f64> = paired.iter().map(|(_, x, _)| *x).collect();
+            let ys: Vec<f64> = paired.iter().map(|(_, _, y)| *y).collect();
+            let direction = comparison_direction(&comparison.measure, comparison.relative_to.is_some());
+            let range = if comparison.relative_to.is_some() { Range::Unbounded } else { range_of(&comparison.measure) };
+            let judgement = Judgement { direction, margin: comparison.margin, min_pairs: study.min_seeds };
+            let result = compare(&xs, &ys, judgement);
             ComparisonResult {
                 comparison: comparison.clone(),
-                a_estimate: estimate(&a.values().copied().collect::<Vec<_>>()),
-                b_estimate: estimate(&b.values().copied().collect::<Vec<_>>()),
-                p_a_beats_b: probability_a_beats_b(&xs, &ys),
-                diff,
-                verdict,
-                holds,
+                a_estimate: estimate_in(&a.values().copied().collect::<Vec<_>>(), range),
+                b_estimate: estimate_in(&b.values().copied().collect::<Vec<_>>(), range),
+                holds: false,
+                paired: result,
+                seeds,
+                a_values: xs,
+                b_values: ys,
             }
         })
         .collect();
+    if holm {
+        let mut family: Vec<&mut Paired> = comparisons.iter_mut().map(|result| &mut result.paired).collect();
+        Paired::correct_family(&mut family);
+    }
+    for result in &mut comparisons {
+        result.holds = result.comparison.expect.holds(result.paired.verdict);
+    }
     Ok(StudySummary {
         name: study.name.clone(),
         title: study.title.clone(),

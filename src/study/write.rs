@@ -1,9 +1,11 @@
 //! The report of one or more studies as Markdown (and the same tables on the terminal), JSON
 //! and CSV.
 
+use crate::study::file::Expectation;
 use crate::study::robustness::Robustness;
 use crate::study::stats::Estimate;
-use crate::study::summary::StudySummary;
+use crate::study::stats::Verdict;
+use crate::study::summary::{ComparisonResult, StudySummary};
 use std::fmt::Write;
 
 pub fn format_number(value: f64) -> String {
@@ -37,9 +39,16 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
     let _ = writeln!(out, "# subsume reproduction report\n");
     let _ = writeln!(
         out,
-        "Ours: mean over seeds with its 95% confidence interval (Student t). Comparisons: paired by seed, \
-         difference A - B with a 95% bootstrap interval, P(A beats B) as rliable defines it; a direction \
-         holds when the interval of the difference excludes zero on the published side.{wall_note}\n"
+        "How to read the tables. Ours: the mean over seeds with its 95% confidence interval (Student t for \
+         unbounded measures, a seeded percentile bootstrap for bounded ones, so no interval leaves its \
+         measure's range). 95% of single runs: the prediction interval for one more run; a published figure \
+         is one run, so it is compared with this, not with the interval of our mean. Comparisons are paired \
+         by seed: A - B with a seeded percentile bootstrap 95% interval; P(pair) is the share of seeds on \
+         which A beats B, P(all) rliable's probability of improvement over every pair of runs. A verdict \
+         knows the measure's direction: better or worse when the 95% interval excludes zero, equivalent \
+         when the 90% interval lies within the margin (two one-sided tests; a tenth of B's mean unless the \
+         claim states one), inconclusive otherwise, and no verdict below the study's least number of seeds. \
+         A claim holds only on its own verdict: \"does not help\" only on equivalence.{wall_note}\n"
     );
     for summary in summaries {
         let _ = writeln!(out, "## {}: {}\n", summary.name, summary.title);
@@ -66,11 +75,11 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
                 table = &figure.figure.table;
                 let _ = writeln!(
                     out,
-                    "\n### {table}\n\n| figure | published | ours (95% CI) | published inside CI |\n|---|---|---|---|"
+                    "\n### {table}\n\n| figure | published | ours (95% CI) | 95% of single runs | published inside |\n|---|---|---|---|---|"
                 );
             }
             let ours = figure.ours.as_ref().map_or("-".to_string(), format_estimate);
-            let inside = match figure.published_within_ci {
+            let inside = match figure.published_within_prediction {
                 _ if !figure.figure.reproducible => "not reproducible from the published definitions",
                 Some(true) => "yes",
                 Some(false) => "no",
@@ -78,9 +87,12 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
             };
             let source =
                 if figure.figure.source.is_empty() { String::new() } else { format!(" ({})", figure.figure.source) };
+            let prediction = figure
+                .prediction95
+                .map_or("-".to_string(), |[low, high]| format!("[{}, {}]", format_number(low), format_number(high)));
             let _ = writeln!(
                 out,
-                "| {}{source} | {} | {ours} | {inside} |",
+                "| {}{source} | {} | {ours} | {prediction} | {inside} |",
                 figure.figure.row,
                 format_number(figure.figure.published)
             );
@@ -88,7 +100,7 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
         if !summary.comparisons.is_empty() {
             let _ = writeln!(
                 out,
-                "\n### Published comparisons\n\n| claim | measure | A | B | A - B (95% CI) | P(A beats B) | verdict | holds |\n|---|---|---|---|---|---|---|---|"
+                "\n### Published comparisons\n\n| claim | measure | A | B | A - B (95% CI) | P(pair) | P(all) | verdict | holds |\n|---|---|---|---|---|---|---|---|---|"
             );
             for comparison in &summary.comparisons {
                 let measure = match &comparison.comparison.relative_to {
@@ -97,7 +109,7 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
                 };
                 let _ = writeln!(
                     out,
-                    "| {} ({}) | `{}` | `{}`: {} | `{}`: {} | {} | {:.2} | {} | {} |",
+                    "| {} ({}) | `{}` | `{}`: {} | `{}`: {} | {} | {:.2} | {:.2} | {} | {} |",
                     comparison.comparison.claim,
                     comparison.comparison.source,
                     measure,
@@ -105,18 +117,40 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
                     format_estimate(&comparison.a_estimate),
                     comparison.comparison.b,
                     format_estimate(&comparison.b_estimate),
-                    format_estimate(&comparison.diff),
-                    comparison.p_a_beats_b,
-                    comparison.verdict.describe(),
+                    format_estimate(&comparison.paired.difference),
+                    comparison.paired.p_improvement_paired,
+                    comparison.paired.p_improvement_unpaired,
+                    describe_verdict(comparison),
                     if comparison.holds { "**yes**" } else { "**no**" }
                 );
             }
             let held = summary.comparisons.iter().filter(|comparison| comparison.holds).count();
-            let _ = writeln!(out, "\n{held} of {} published comparisons hold.", summary.comparisons.len());
+            let corrected = summary.comparisons.iter().any(|comparison| comparison.paired.p_value_holm.is_some());
+            let _ = writeln!(
+                out,
+                "\n{held} of {} published comparisons hold ({} comparisons in this study; {}).",
+                summary.comparisons.len(),
+                summary.comparisons.len(),
+                if corrected {
+                    "firm verdicts confirmed by Holm-corrected sign-flip tests"
+                } else {
+                    "no multiplicity correction; --holm applies Holm's"
+                }
+            );
         }
         let _ = writeln!(out);
     }
     out
+}
+
+/// A verdict with the margin it was judged by, for equivalence.
+fn describe_verdict(comparison: &ComparisonResult) -> String {
+    match comparison.paired.verdict {
+        Verdict::Equivalent | Verdict::Inconclusive if comparison.comparison.expect == Expectation::Equivalent => {
+            format!("{} (margin +-{})", comparison.paired.verdict.describe(), format_number(comparison.paired.margin))
+        }
+        verdict => verdict.describe().to_string(),
+    }
 }
 
 /// Long CSV: one row per study, experiment and measure.
@@ -129,6 +163,44 @@ pub fn csv(summaries: &[StudySummary]) -> String {
                     out,
                     "{},{id},{measure},{},{},{},{}",
                     summary.name, estimate.mean, estimate.ci95[0], estimate.ci95[1], estimate.n
+                );
+            }
+        }
+    }
+    out
+}
+
+/// Long CSV of the comparisons: one row per study, comparison and paired seed, with the
+/// comparison's verdict repeated, so that a reader can recompute every statistic.
+pub fn comparisons_csv(summaries: &[StudySummary]) -> String {
+    let mut out = String::from("study,claim,measure,relative_to,a,b,expect,verdict,holds,seed,a_value,b_value\n");
+    let field = |text: &str| {
+        if text.contains([',', '"', '\n']) {
+            format!("\"{}\"", text.replace('"', "\"\""))
+        } else {
+            text.to_string()
+        }
+    };
+    for summary in summaries {
+        for result in &summary.comparisons {
+            let comparison = &result.comparison;
+            let expect =
+                serde_json::to_value(comparison.expect).ok().and_then(|value| value.as_str().map(str::to_string));
+            let verdict =
+                serde_json::to_value(result.paired.verdict).ok().and_then(|value| value.as_str().map(str::to_string));
+            for ((seed, a), b) in result.seeds.iter().zip(&result.a_values).zip(&result.b_values) {
+                let _ = writeln!(
+                    out,
+                    "{},{},{},{},{},{},{},{},{},{seed},{a},{b}",
+                    field(&summary.name),
+                    field(&comparison.claim),
+                    comparison.measure,
+                    comparison.relative_to.as_deref().unwrap_or(""),
+                    field(&comparison.a),
+                    field(&comparison.b),
+                    expect.as_deref().unwrap_or(""),
+                    verdict.as_deref().unwrap_or(""),
+                    result.holds
                 );
             }
         }

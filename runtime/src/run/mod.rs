@@ -7,6 +7,7 @@ pub mod agent;
 pub mod arbitration;
 pub mod experiment;
 mod file_overrides;
+pub mod measure_info;
 pub mod measures;
 pub mod predicate;
 pub mod report;
