@@ -11,7 +11,9 @@ use crate::study::execute::{run_jobs, Execution};
 use crate::study::file::{fingerprint, measure_names, Comparison, Expectation, Experiment, Study};
 use crate::study::plots::learning_curves;
 use crate::study::readings::Reading;
-use crate::study::stats::{Estimate, Paired, DEFAULT_MIN_PAIRS, DEFAULT_RELATIVE_MARGIN};
+use crate::study::stats::{
+    interquartile_estimate, performance_profile, Estimate, Paired, Verdict, DEFAULT_MIN_PAIRS, DEFAULT_RELATIVE_MARGIN,
+};
 use crate::study::summary::{summarise, ComparisonResult, StudySummary};
 use crate::study::write::format_estimate;
 use serde::Serialize;
@@ -58,6 +60,13 @@ pub struct AbArguments {
     /// Correct the verdicts of each world's comparisons for multiplicity (Holm).
     #[arg(long)]
     pub holm: bool,
+    /// Also give each arm's interquartile mean with a bootstrap interval (rliable's IQM).
+    #[arg(long)]
+    pub iqm: bool,
+    /// Write each arm's performance profile per measure as CSV (world, arm, measure,
+    /// threshold, share of seeds above it; 21 thresholds across the values seen).
+    #[arg(long, value_name = "FILE")]
+    pub profile: Option<PathBuf>,
     /// Write every comparison, with per-seed values and provenance, as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -135,6 +144,10 @@ struct ComparisonRecord<'a> {
     direction: Direction,
     a_estimate: Estimate,
     b_estimate: Estimate,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    a_iqm: Option<Estimate>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    b_iqm: Option<Estimate>,
     #[serde(flatten)]
     paired: &'a Paired,
     seeds: &'a [u64],
@@ -158,7 +171,7 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
     if arguments.architectures.len() != 2 && !(arguments.set_a.is_empty() && arguments.set_b.is_empty()) {
         return Err("--set-a and --set-b need exactly two architectures; use --set for all of them".into());
     }
-    for path in [&arguments.json, &arguments.csv, &arguments.plot].into_iter().flatten() {
+    for path in [&arguments.json, &arguments.csv, &arguments.plot, &arguments.profile].into_iter().flatten() {
         if path.exists() && !arguments.force {
             return Err(format!("{} already exists; pass --force to overwrite it", path.display()));
         }
@@ -274,7 +287,9 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
         let comparisons: Vec<ComparisonRecord> = worlds
             .iter()
             .zip(&summaries)
-            .flat_map(|(world, summary)| summary.comparisons.iter().map(move |result| record(&world.path, result)))
+            .flat_map(|(world, summary)| {
+                summary.comparisons.iter().map(move |result| record(&world.path, result, arguments.iqm))
+            })
             .collect();
         let document = serde_json::json!({
             "format": "subsume-ab",
@@ -308,6 +323,38 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
         }
         write_file(path, text.as_bytes(), arguments.force)?;
     }
+    if let Some(path) = &arguments.profile {
+        let mut text = String::from("world,arm,measure,threshold,share_above\n");
+        for (world, summary) in worlds.iter().zip(&summaries) {
+            // Each arm once per measure: from its first comparison on that measure.
+            let mut done: Vec<(String, String)> = Vec::new();
+            for result in &summary.comparisons {
+                let (low, high) = result
+                    .a_values
+                    .iter()
+                    .chain(&result.b_values)
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), value| (low.min(*value), high.max(*value)));
+                let thresholds: Vec<f64> = (0..=20).map(|step| low + (high - low) * f64::from(step) / 20.0).collect();
+                for (arm, values) in
+                    [(&result.comparison.a, &result.a_values), (&result.comparison.b, &result.b_values)]
+                {
+                    let key = (arm.clone(), result.comparison.measure.clone());
+                    if done.contains(&key) || values.is_empty() {
+                        continue;
+                    }
+                    for (threshold, share) in thresholds.iter().zip(performance_profile(values, &thresholds)) {
+                        text.push_str(&format!(
+                            "{},{arm},{},{threshold},{share}\n",
+                            csv_field(&world.path),
+                            result.comparison.measure
+                        ));
+                    }
+                    done.push(key);
+                }
+            }
+        }
+        write_file(path, text.as_bytes(), arguments.force)?;
+    }
     if let (Some(path), Some(summary), Some(world)) = (&arguments.plot, summaries.first(), worlds.first()) {
         // Each architecture's own behaviors' reward curves: comparable within an arm only, so
         // every series is named by arm and behavior.
@@ -335,7 +382,7 @@ fn overrides_note(overrides: &[String]) -> String {
     }
 }
 
-fn record<'a>(world: &'a str, result: &'a ComparisonResult) -> ComparisonRecord<'a> {
+fn record<'a>(world: &'a str, result: &'a ComparisonResult, iqm: bool) -> ComparisonRecord<'a> {
     let info = measure_info(&result.comparison.measure).map(|(info, _)| info);
     ComparisonRecord {
         world,
@@ -347,6 +394,8 @@ fn record<'a>(world: &'a str, result: &'a ComparisonResult) -> ComparisonRecord<
         direction: info.map_or(Direction::Neither, |info| info.direction),
         a_estimate: result.a_estimate,
         b_estimate: result.b_estimate,
+        a_iqm: iqm.then(|| interquartile_estimate(&result.a_values)),
+        b_iqm: iqm.then(|| interquartile_estimate(&result.b_values)),
         paired: &result.paired,
         seeds: &result.seeds,
         a_values: &result.a_values,
@@ -374,8 +423,25 @@ fn print_world(world: &WorldRecord, summary: &StudySummary, arguments: &AbArgume
             Some(Direction::LowerIsBetter) => "v",
             _ => " ",
         };
+        let constant = |values: &[f64]| values.len() > 1 && values.iter().all(|value| *value == values[0]);
+        let note = match (constant(&result.a_values), constant(&result.b_values), result.paired.verdict) {
+            (_, _, Verdict::Constant) => "",
+            (true, true, _) => " (both arms constant)",
+            (true, false, _) => " (A constant)",
+            (false, true, _) => " (B constant)",
+            _ => "",
+        };
+        let iqm = if arguments.iqm {
+            format!(
+                "  IQM {} / {}",
+                format_estimate(&interquartile_estimate(&result.a_values)),
+                format_estimate(&interquartile_estimate(&result.b_values))
+            )
+        } else {
+            String::new()
+        };
         println!(
-            "{:<46} {:>24} {:>24} {:>24} {:>7.2} {:>7.2}  {}",
+            "{:<46} {:>24} {:>24} {:>24} {:>7.2} {:>7.2}  {}{note}{iqm}",
             format!("{direction} {}", measure_label(&result.comparison.measure)),
             format_estimate(&result.a_estimate),
             format_estimate(&result.b_estimate),

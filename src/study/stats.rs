@@ -92,6 +92,50 @@ fn bootstrap_interval(values: &[f64], level: f64) -> [f64; 2] {
     [at((1.0 - level) / 2.0), at((1.0 + level) / 2.0)]
 }
 
+/// rliable's interquartile mean: the mean of the middle half, a quarter of the values cut from
+/// each end (as scipy's `trim_mean(values, 0.25)`).
+pub fn interquartile_mean(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let cut = sorted.len() / 4;
+    let middle = &sorted[cut..sorted.len() - cut];
+    if middle.is_empty() {
+        f64::NAN
+    } else {
+        mean_of(middle)
+    }
+}
+
+/// The interquartile mean with a seeded percentile bootstrap 95% interval.
+pub fn interquartile_estimate(values: &[f64]) -> Estimate {
+    let n = values.len();
+    if n < 2 {
+        return Estimate { mean: interquartile_mean(values), ci95: [f64::NAN; 2], n, method: IntervalMethod::None };
+    }
+    let mut rng = Pcg64Mcg::seed_from_u64(RESAMPLING_SEED);
+    let mut resampled: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
+        .map(|_| interquartile_mean(&(0..n).map(|_| values[rng.random_range(0..n)]).collect::<Vec<_>>()))
+        .collect();
+    resampled.sort_by(f64::total_cmp);
+    let at = |quantile: f64| {
+        resampled[((quantile * (BOOTSTRAP_RESAMPLES - 1) as f64).round() as usize).min(BOOTSTRAP_RESAMPLES - 1)]
+    };
+    Estimate {
+        mean: interquartile_mean(values),
+        ci95: [at(0.025), at(0.975)],
+        n,
+        method: IntervalMethod::BootstrapPercentile,
+    }
+}
+
+/// rliable's performance profile: for each threshold, the share of runs above it.
+pub fn performance_profile(values: &[f64], thresholds: &[f64]) -> Vec<f64> {
+    thresholds
+        .iter()
+        .map(|threshold| values.iter().filter(|value| *value > threshold).count() as f64 / values.len().max(1) as f64)
+        .collect()
+}
+
 /// A 95% prediction interval for one more run: mean +- t s sqrt(1 + 1/n).
 pub fn prediction_interval(values: &[f64]) -> Option<[f64; 2]> {
     let n = values.len();
@@ -351,6 +395,15 @@ mod tests {
         assert!(bounded.ci95[0] >= 0.0 && bounded.ci95[1] <= 100.0, "{bounded:?}");
         assert_eq!(bounded.method, IntervalMethod::BootstrapPercentile);
         assert_eq!(estimate_in(&values, Range::Unbounded).method, IntervalMethod::StudentT);
+    }
+
+    #[test]
+    fn the_interquartile_mean_and_a_performance_profile_by_hand() {
+        // Eight values: a quarter (two) cut from each end leaves 3, 4, 5, 6, mean 4.5.
+        assert_eq!(interquartile_mean(&[100.0, 1.0, 3.0, 4.0, 5.0, 6.0, -50.0, 7.0]), 4.5);
+        let estimate = interquartile_estimate(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]);
+        assert!(estimate.ci95[0] <= 4.5 && 4.5 <= estimate.ci95[1]);
+        assert_eq!(performance_profile(&[1.0, 2.0, 3.0, 4.0], &[0.0, 2.0, 4.0]), vec![1.0, 0.5, 0.0]);
     }
 
     #[test]

@@ -15,6 +15,8 @@ pub struct StudySummary {
     pub description: String,
     pub fingerprint: String,
     pub seeds: usize,
+    /// The least paired seeds for a verdict.
+    pub min_seeds: usize,
     pub experiment_order: Vec<String>,
     pub experiments: BTreeMap<String, ExperimentSummary>,
     pub figures: Vec<FigureResult>,
@@ -225,6 +227,7 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns], holm: bool)
         description: study.description.clone(),
         fingerprint: study.fingerprint.clone(),
         seeds,
+        min_seeds: study.min_seeds,
         experiment_order: study.experiments.iter().map(|experiment| experiment.id.clone()).collect(),
         experiments,
         figures,

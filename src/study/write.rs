@@ -97,6 +97,14 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
                 format_number(figure.figure.published)
             );
         }
+        if !summary.figures.is_empty() {
+            let _ = writeln!(
+                out,
+                "\nOurs: mean over seeds, 95% interval (Student t, or percentile bootstrap for a bounded measure). \
+                 95% of single runs: the prediction interval of one run, which a published figure (one run) is \
+                 checked against."
+            );
+        }
         if !summary.comparisons.is_empty() {
             let _ = writeln!(
                 out,
@@ -124,6 +132,14 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
                     if comparison.holds { "**yes**" } else { "**no**" }
                 );
             }
+            let _ = writeln!(
+                out,
+                "\nA - B: mean of the per-seed differences, percentile bootstrap 95% interval. P(pair): share of \
+                 seeds on which A beats B; P(all): rliable's probability of improvement over every pair of runs. \
+                 Verdict: better or worse when the interval excludes zero, equivalent when the 90% interval lies \
+                 within the margin, no verdict below {} paired seeds.",
+                summary.min_seeds
+            );
             let held = summary.comparisons.iter().filter(|comparison| comparison.holds).count();
             let corrected = summary.comparisons.iter().any(|comparison| comparison.paired.p_value_holm.is_some());
             let _ = writeln!(
