@@ -6,6 +6,7 @@ use crate::study::robustness::Robustness;
 use crate::study::stats::Estimate;
 use crate::study::stats::Verdict;
 use crate::study::summary::{ComparisonResult, StudySummary};
+use subsume_runtime::run::measure_info::{measure_info, measure_label};
 use std::fmt::Write;
 
 pub fn format_number(value: f64) -> String {
@@ -171,14 +172,25 @@ fn describe_verdict(comparison: &ComparisonResult) -> String {
 
 /// Long CSV: one row per study, experiment and measure.
 pub fn csv(summaries: &[StudySummary]) -> String {
-    let mut out = String::from("study,experiment,measure,mean,ci95_low,ci95_high,n\n");
+    let mut out = String::from("study,experiment,measure,label,unit,direction,mean,ci95_low,ci95_high,n\n");
     for summary in summaries {
         for id in &summary.experiment_order {
             for (measure, estimate) in &summary.experiments[id].measures {
+                let info = measure_info(measure).map(|(info, _)| info);
+                let direction = info
+                    .and_then(|info| serde_json::to_value(info.direction).ok())
+                    .and_then(|value| value.as_str().map(str::to_string))
+                    .unwrap_or_default();
                 let _ = writeln!(
                     out,
-                    "{},{id},{measure},{},{},{},{}",
-                    summary.name, estimate.mean, estimate.ci95[0], estimate.ci95[1], estimate.n
+                    "{},{id},{measure},{},{},{direction},{},{},{},{}",
+                    summary.name,
+                    measure_label(measure).replace(',', ";"),
+                    info.map_or("", |info| info.unit),
+                    estimate.mean,
+                    estimate.ci95[0],
+                    estimate.ci95[1],
+                    estimate.n
                 );
             }
         }
