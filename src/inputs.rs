@@ -43,7 +43,7 @@ pub fn print_diagnostics(source: &SourceFile, compiled: &Compiled) {
 pub fn print_diagnostics_of(source: &SourceFile, diagnostics: &[subsume_dsl::diagnostic::Diagnostic]) {
     let colour = stderr_colour();
     for diagnostic in diagnostics {
-        eprintln!("{}\n", render(diagnostic, source, colour));
+        crate::say!("{}\n", render(diagnostic, source, colour));
     }
 }
 

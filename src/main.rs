@@ -56,7 +56,7 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(message) => {
-            eprintln!("error: {message}");
+            crate::say!("error: {message}");
             ExitCode::from(1)
         }
     }

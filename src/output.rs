@@ -48,3 +48,18 @@ pub fn print_stdout(text: &str) -> Result<(), String> {
         Err(error) => Err(format!("cannot write to standard output: {error}")),
     }
 }
+
+/// Prints to standard error, for messages. If standard error itself is closed there is no one
+/// left to tell, so a failure is ignored rather than turned into a crash.
+pub fn print_stderr(text: &str) {
+    let mut stderr = std::io::stderr().lock();
+    let _ = stderr.write_all(text.as_bytes()).and_then(|()| stderr.flush());
+}
+
+/// `eprintln!` that never panics: see [`print_stderr`].
+#[macro_export]
+macro_rules! say {
+    ($($argument:tt)*) => {
+        $crate::output::print_stderr(&format!("{}\n", format_args!($($argument)*)))
+    };
+}

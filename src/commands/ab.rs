@@ -5,7 +5,7 @@
 //! is in docs/ab.md).
 
 use crate::inputs::{architecture_of_file, read_text, setup_error};
-use crate::output::write_file;
+use crate::output::{print_stdout, write_file};
 use crate::pictures::encode_for_path;
 use crate::study::execute::{run_jobs, Execution};
 use crate::study::file::{fingerprint, measure_names, Comparison, Expectation, Experiment, Study};
@@ -17,6 +17,7 @@ use crate::study::stats::{
 use crate::study::summary::{summarise, ComparisonResult, StudySummary};
 use crate::study::write::format_estimate;
 use serde::Serialize;
+use std::fmt::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
@@ -33,17 +34,17 @@ pub struct AbArguments {
     #[arg(long = "world", required = true)]
     pub worlds: Vec<PathBuf>,
     /// Paired seeds: seed i gives every architecture the same starts.
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = 30, value_parser = crate::commands::limits::seeds)]
     pub seeds: usize,
     /// The protocol: `m97-original` (20 x 100 moves), `m97-large` (10 x 1000) or `mc91`
     /// (1 x 2000). Default: m97-original on a world named `original`, m97-large elsewhere.
     #[arg(long)]
     pub protocol: Option<String>,
     /// Trials per run, in place of the protocol's.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::commands::limits::trials)]
     pub trials: Option<u32>,
     /// Moves per trial, in place of the protocol's.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::commands::limits::steps)]
     pub steps: Option<u32>,
     /// Overrides for every architecture (`learner.beta=0.3`, `world.contact.model=carried`, ...).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -77,7 +78,7 @@ pub struct AbArguments {
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Worker threads; results do not depend on it.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::commands::limits::jobs)]
     pub jobs: Option<usize>,
     /// No progress bar.
     #[arg(long)]
@@ -277,11 +278,12 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
         .iter()
         .map(|study| summarise(study, arguments.seeds, &runs, arguments.holm))
         .collect::<Result<Vec<StudySummary>, String>>()?;
+    let mut shown = String::new();
     for arm in &arms {
-        println!("{} = {}{}", arm.id, arm.architecture, overrides_note(&arm.overrides));
+        let _ = writeln!(shown, "{} = {}{}", arm.id, arm.architecture, overrides_note(&arm.overrides));
     }
     for (world, summary) in worlds.iter().zip(&summaries) {
-        print_world(world, summary, arguments);
+        print_world(&mut shown, world, summary, arguments);
     }
     if let Some(path) = &arguments.json {
         let comparisons: Vec<ComparisonRecord> = worlds
@@ -371,6 +373,8 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
         let svg = learning_curves(&title, "average reward so far", &series, every);
         write_file(path, &encode_for_path(&svg, path)?, arguments.force)?;
     }
+    // Printed after every file is written, so that a closed pipe loses nothing.
+    print_stdout(&shown)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -403,8 +407,9 @@ fn record<'a>(world: &'a str, result: &'a ComparisonResult, iqm: bool) -> Compar
     }
 }
 
-fn print_world(world: &WorldRecord, summary: &StudySummary, arguments: &AbArguments) {
-    println!(
+fn print_world(out: &mut String, world: &WorldRecord, summary: &StudySummary, arguments: &AbArguments) {
+    let _ = writeln!(
+        out,
         "\non {} ({}): protocol {}, {} trials x {} moves, {} paired seeds",
         world.path, world.name, world.protocol, world.trials, world.steps, arguments.seeds
     );
@@ -413,7 +418,8 @@ fn print_world(world: &WorldRecord, summary: &StudySummary, arguments: &AbArgume
         let this = (result.comparison.a.clone(), result.comparison.b.clone());
         if this != pair {
             pair = this;
-            println!(
+            let _ = writeln!(
+                out,
                 "\n{} against {}\n{:<46} {:>24} {:>24} {:>24} {:>7} {:>7}  verdict",
                 pair.0, pair.1, "measure", "A mean [95% CI]", "B mean [95% CI]", "A - B [95% CI]", "P pair", "P all"
             );
@@ -440,7 +446,8 @@ fn print_world(world: &WorldRecord, summary: &StudySummary, arguments: &AbArgume
         } else {
             String::new()
         };
-        println!(
+        let _ = writeln!(
+            out,
             "{:<46} {:>24} {:>24} {:>24} {:>7.2} {:>7.2}  {}{note}{iqm}",
             format!("{direction} {}", measure_label(&result.comparison.measure)),
             format_estimate(&result.a_estimate),
@@ -451,7 +458,8 @@ fn print_world(world: &WorldRecord, summary: &StudySummary, arguments: &AbArgume
             result.paired.verdict.describe()
         );
     }
-    println!(
+    let _ = writeln!(
+        out,
         "\n{} comparisons on this world; {}. ^ higher is better, v lower is better, blank: neither (verdict \
          says higher or lower). Means: Student t 95% intervals for unbounded measures, percentile bootstrap for \
          bounded ones; A - B: paired by seed, percentile bootstrap (4,000 resamples, seeded). P pair: share of \

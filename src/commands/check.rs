@@ -22,12 +22,12 @@ pub fn run(arguments: &CheckArguments) -> Result<ExitCode, String> {
                 warnings += compiled.diagnostics.len() - file_errors;
             }
             Err(message) => {
-                eprintln!("error: {message}\n");
+                crate::say!("error: {message}\n");
                 unreadable += 1;
             }
         }
     }
-    eprintln!(
+    crate::say!(
         "checked {} file{}: {errors} error{}, {warnings} warning{}{}",
         arguments.files.len(),
         plural(arguments.files.len()),

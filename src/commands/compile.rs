@@ -27,6 +27,6 @@ pub fn run(arguments: &CompileArguments) -> Result<ExitCode, String> {
         Emit::Json => serde_json::to_string_pretty(&plan).map_err(|error| error.to_string())? + "\n",
         Emit::Dot => subsume_dsl::emit::dot(&plan),
     };
-    print!("{text}");
+    crate::output::print_stdout(&text)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -64,6 +64,6 @@ pub fn run(arguments: &RenderArguments) -> Result<ExitCode, String> {
     };
     let svg = map_svg(&world, &body, trial, &title);
     write_file(&arguments.output, &encode_for_path(&svg, &arguments.output)?, arguments.force)?;
-    eprintln!("wrote {}", arguments.output.display());
+    crate::say!("wrote {}", arguments.output.display());
     Ok(ExitCode::SUCCESS)
 }

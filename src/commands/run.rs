@@ -1,7 +1,7 @@
 //! `subsume run ARCH --world WORLD [--trials N] [--steps M] [--seed S] [--set K=V]...`
 
 use crate::inputs::{architecture_of_file, read_text, setup_error};
-use crate::output::write_file;
+use crate::output::{print_stdout, write_file};
 use crate::report_text::{run_csv, run_tables};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -16,10 +16,10 @@ pub struct RunArguments {
     #[arg(long)]
     pub world: PathBuf,
     /// Trials; each restarts the world, tables carry over.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, value_parser = crate::commands::limits::trials)]
     pub trials: u32,
     /// Moves per trial.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = crate::commands::limits::steps)]
     pub steps: u32,
     /// The seed of every random draw of the run.
     #[arg(long, default_value_t = 1)]
@@ -71,7 +71,6 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
     .map_err(|problems| setup_error(&problems))?;
     let output =
         experiment.run(arguments.seed, RunOptions { record_trace: arguments.trace.is_some(), reload_tables: None });
-    print!("{}", run_tables(&output.report));
     let json = |value: &dyn erased::Json| value.to_json();
     if let Some(path) = &arguments.json {
         write_file(path, json(&output.report)?.as_bytes(), arguments.force)?;
@@ -85,6 +84,8 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
     if let Some(path) = &arguments.save_tables {
         write_file(path, json(&output.tables())?.as_bytes(), arguments.force)?;
     }
+    // Printed after every file is written, so that a closed pipe loses nothing.
+    print_stdout(&run_tables(&output.report))?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -1,7 +1,7 @@
 //! Running studies from the command line: `subsume reproduce`, `subsume study`, and the
 //! shared machinery of seeds, shards, journals, interruption, and the report on disk.
 
-use crate::output::write_file;
+use crate::output::{print_stdout, write_file};
 use crate::pictures::{encode_for_path, map::map_svg};
 use crate::study::execute::{read_journal, run_jobs, Execution, SeedRuns};
 use crate::study::file::Study;
@@ -22,7 +22,7 @@ use subsume_runtime::run::report::curve_spacing;
 #[derive(clap::Args, Clone)]
 pub struct StudyOptions {
     /// Seeds per experiment (seed i gives every experiment the same starts).
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = 30, value_parser = crate::commands::limits::seeds)]
     pub seeds: usize,
     /// Where the report, data and pictures go.
     #[arg(long, default_value = "results")]
@@ -34,7 +34,7 @@ pub struct StudyOptions {
     #[arg(long)]
     pub resume: bool,
     /// Worker threads (default: one per core). Results do not depend on it.
-    #[arg(long)]
+    #[arg(long, value_parser = crate::commands::limits::jobs)]
     pub jobs: Option<usize>,
     /// No progress bar.
     #[arg(long)]
@@ -90,7 +90,7 @@ pub fn run_studies(
         .filter(|(study, seed)| !done.iter().any(|runs| runs.study == studies[*study].name && runs.seed == *seed))
         .collect();
     if options.resume && !done.is_empty() {
-        eprintln!("resuming: {} seed runs already finished, {} to go", done.len(), jobs.len());
+        crate::say!("resuming: {} seed runs already finished, {} to go", done.len(), jobs.len());
     }
     let interrupted = Arc::new(AtomicBool::new(false));
     let flag = interrupted.clone();
@@ -101,7 +101,7 @@ pub fn run_studies(
     done.extend(finished);
     if interrupted.load(Ordering::SeqCst) {
         let command: Vec<String> = std::env::args().collect();
-        eprintln!(
+        crate::say!(
             "interrupted: {} seed runs are kept in {}; resume with `{} --resume`",
             done.len(),
             journal.display(),
@@ -110,7 +110,7 @@ pub fn run_studies(
         return Ok(ExitCode::from(130));
     }
     if let Some((k, n)) = options.shard {
-        eprintln!(
+        crate::say!(
             "shard {k}/{n}: {} seed runs written to {}; combine every shard with `subsume merge PARTS... --out DIR`",
             done.len(),
             journal.display()
@@ -126,7 +126,7 @@ pub fn run_studies(
     let (studies, summaries): (Vec<Study>, Vec<StudySummary>) =
         studies.into_iter().zip(summaries).filter(|(study, _)| study.reading.is_default()).unzip();
     write_report(&studies, &summaries, out, options.png, table.as_ref())?;
-    eprintln!(
+    crate::say!(
         "{} seeds per experiment in {:.1} s; report in {}",
         options.seeds,
         started.elapsed().as_secs_f64(),
@@ -166,7 +166,6 @@ pub fn write_report(
     if let Some(table) = robustness {
         report.push_str(&table.markdown());
     }
-    print!("{report}");
     write_file(&out.join("report.md"), report.as_bytes(), true)?;
     write_file(&out.join("results.json"), json(summaries, robustness)?.as_bytes(), true)?;
     write_file(&out.join("results.csv"), csv(summaries).as_bytes(), true)?;
@@ -221,7 +220,8 @@ pub fn write_report(
             save(format!("{}-trajectory-{}", study.name, experiment.id), svg)?;
         }
     }
-    Ok(())
+    // Printed after every file is written, so that a closed pipe loses nothing.
+    print_stdout(&report)
 }
 
 /// The robot's path and coverage in the last trial of seed 1 of one experiment (after its

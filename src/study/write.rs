@@ -6,8 +6,8 @@ use crate::study::robustness::Robustness;
 use crate::study::stats::Estimate;
 use crate::study::stats::Verdict;
 use crate::study::summary::{ComparisonResult, StudySummary};
-use subsume_runtime::run::measure_info::{measure_info, measure_label};
 use std::fmt::Write;
+use subsume_runtime::run::measure_info::{measure_info, measure_label};
 
 pub fn format_number(value: f64) -> String {
     if !value.is_finite() {

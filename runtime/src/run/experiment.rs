@@ -20,6 +20,13 @@ use subsume_dsl::plan::Plan;
 use subsume_dsl::robot::RobotProfile;
 use subsume_dsl::source::SourceFile;
 
+/// The most trials of one run: far above any protocol of the studies, and a bound on the
+/// per-trial records of a trace.
+pub const MAX_TRIALS: u32 = 1_000_000;
+
+/// The most moves of one trial.
+pub const MAX_STEPS: u32 = 100_000_000;
+
 /// One run's shape: trials of `steps` moves, every draw derived from `seed`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Protocol {
@@ -203,9 +210,9 @@ impl Experiment {
     /// the robot's body, the table file against the plan. Every problem found is returned.
     pub fn new(setup: ExperimentSetup) -> Result<Experiment, Vec<SetupProblem>> {
         let mut problems = Vec::new();
-        if setup.trials == 0 || setup.steps == 0 {
+        if !(1..=MAX_TRIALS).contains(&setup.trials) || !(1..=MAX_STEPS).contains(&setup.steps) {
             problems.push(SetupProblem::Protocol(format!(
-                "trials and steps must each be at least 1 (found {} trials of {} steps)",
+                "trials must be from 1 to {MAX_TRIALS} and steps from 1 to {MAX_STEPS} (found {} trials of {} steps)",
                 setup.trials, setup.steps
             )));
         }
