@@ -132,6 +132,16 @@ impl std::error::Error for ProfileError {}
 /// The most state bits a table key can hold (it is a `u32`, and bit sets are `u32` masks).
 pub const MAX_STATE_BITS: usize = 30;
 
+/// The most reachable states a profile may have: a dense table of five actions is then 20 MB.
+pub const MAX_DENSE_STATES: usize = 1 << 20;
+
+/// The most reduced bits for weighted Hamming: 4,096 codes, whose neighbour lists are built
+/// by comparing every pair.
+pub const MAX_REDUCED_BITS: usize = 12;
+
+/// The longest length a profile may give, inches (a sonar's reach, a forward move).
+pub const MAX_LENGTH_IN: f64 = 10_000.0;
+
 impl RobotProfile {
     /// Reads and checks a profile. `origin` names the file in any error.
     pub fn from_toml(origin: &str, text: &str) -> Result<RobotProfile, ProfileError> {
@@ -153,29 +163,62 @@ impl RobotProfile {
     }
 
     fn check(&self) -> Result<(), String> {
-        let positive = |field: &str, value: f64| {
-            if value.is_finite() && value > 0.0 {
+        // Every number is used as an f32: it must be finite there, and inside a range that keeps
+        // the geometry meaningful.
+        let bounded = |field: &str, value: f64, low: f64, high: f64| {
+            if value.is_finite() && (value as f32).is_finite() && value >= low && value <= high {
+                Ok(())
+            } else {
+                Err(format!("field `{field}` must be a number from {low} to {high}, found {value}"))
+            }
+        };
+        let positive = |field: &str, value: f64, high: f64| {
+            bounded(field, value, 0.0, high)?;
+            if (value as f32) > 0.0 {
                 Ok(())
             } else {
                 Err(format!("field `{field}` must be a positive number, found {value}"))
             }
         };
-        positive("body.radius_in", self.body.radius_in)?;
-        positive("sonar.cone_deg", self.sonar.cone_deg)?;
-        positive("bump.range_in", self.bump.range_in)?;
-        positive("bump.half_angle_deg", self.bump.half_angle_deg)?;
-        if self.sonar.cone_deg >= 180.0 {
-            return Err("field `sonar.cone_deg` must be below 180".into());
-        }
+        positive("body.radius_in", self.body.radius_in, MAX_LENGTH_IN)?;
+        positive("sonar.cone_deg", self.sonar.cone_deg, 179.0)?;
+        positive("bump.range_in", self.bump.range_in, MAX_LENGTH_IN)?;
+        positive("bump.half_angle_deg", self.bump.half_angle_deg, 90.0)?;
         if self.actions.is_empty() || self.actions.len() > 8 {
             return Err("field `actions` must list between 1 and 8 actions".into());
         }
         for (index, action) in self.actions.iter().enumerate() {
-            if !action.forward_in.is_finite() || !action.turn_deg.is_finite() || action.forward_in < 0.0 {
-                return Err(format!(
-                    "field `actions[{index}]` needs a finite, non-negative `forward_in` and a finite `turn_deg`"
-                ));
+            bounded(&format!("actions[{index}].forward_in"), action.forward_in, 0.0, MAX_LENGTH_IN)?;
+            bounded(&format!("actions[{index}].turn_deg"), action.turn_deg, -360.0, 360.0)?;
+        }
+        for (index, unit) in self.sonar.units.iter().enumerate() {
+            bounded(&format!("sonar.units[{index}].mount_deg"), unit.mount_deg, -360.0, 360.0)?;
+            bounded(&format!("sonar.units[{index}].facing_deg"), unit.facing_deg, -360.0, 360.0)?;
+        }
+        for (index, bin) in self.sonar.bins.iter().enumerate() {
+            bounded(&format!("sonar.bins[{index}].min_in"), bin.min_in, 0.0, MAX_LENGTH_IN)?;
+            bounded(&format!("sonar.bins[{index}].max_in"), bin.max_in, 0.0, MAX_LENGTH_IN)?;
+        }
+        let mut names: Vec<&str> = Vec::new();
+        for (index, action) in self.actions.iter().enumerate() {
+            if names.contains(&action.name.as_str()) {
+                return Err(format!("field `actions[{index}].name`: `{}` names two actions", action.name));
             }
+            names.push(&action.name);
+        }
+        if self.dense_state_count_checked().is_none_or(|count| count > MAX_DENSE_STATES) {
+            return Err(format!(
+                "the sonar layout ({} units of {} bins) gives more than {MAX_DENSE_STATES} reachable states; \
+                 use fewer units or bins",
+                self.sonar.units.len(),
+                self.sonar.bins.len()
+            ));
+        }
+        if self.reduced_bits.len() > MAX_REDUCED_BITS {
+            return Err(format!(
+                "field `reduced_bits` lists {} bits; weighted Hamming takes at most {MAX_REDUCED_BITS}",
+                self.reduced_bits.len()
+            ));
         }
         if self.action_index(&self.forward_action).is_none() {
             return Err(format!("field `forward_action` names `{}`, which is not in `actions`", self.forward_action));
@@ -275,6 +318,14 @@ impl RobotProfile {
     /// For OBELIX, 3^8 x 2 x 2 = 26,244 ([M97]).
     pub fn dense_state_count(&self) -> usize {
         (self.sonar.bins.len() + 1).pow(self.sonar.units.len() as u32) * 4
+    }
+
+    /// The reachable state count, `None` when it overflows.
+    fn dense_state_count_checked(&self) -> Option<usize> {
+        u32::try_from(self.sonar.units.len())
+            .ok()
+            .and_then(|units| (self.sonar.bins.len() + 1).checked_pow(units))
+            .and_then(|count| count.checked_mul(4))
     }
 
     /// The dense index of a reachable raw state, in mixed radix (unit readings, then flags);

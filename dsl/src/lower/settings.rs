@@ -190,7 +190,8 @@ impl<'a> SettingReader<'a> {
 
     pub(crate) fn number(&mut self, value: &Value, what: &str) -> Option<f64> {
         match value {
-            Value::Number { value, .. } if value.is_finite() => Some(*value),
+            // Numbers are used as f32 (rewards, rates): they must stay finite there.
+            Value::Number { value, .. } if value.is_finite() && (*value as f32).is_finite() => Some(*value),
             Value::Number { span, text, .. } => {
                 self.diagnostics.push(
                     Diagnostic::new(Code::OutOfRange, *span, format!("`{text}` is too large for `{what}`"))
@@ -211,7 +212,8 @@ impl<'a> SettingReader<'a> {
     /// A number in (0, 1], or in [0, 1] when `zero_allowed`.
     fn fraction(&mut self, value: &Value, what: &str, zero_allowed: bool) -> Option<f64> {
         let number = self.number(value, what)?;
-        let ok = if zero_allowed { (0.0..=1.0).contains(&number) } else { number > 0.0 && number <= 1.0 };
+        // A rate is used as an f32: one that rounds to zero there would silently turn learning off.
+        let ok = if zero_allowed { (0.0..=1.0).contains(&number) } else { (number as f32) > 0.0 && number <= 1.0 };
         if ok {
             Some(number)
         } else {

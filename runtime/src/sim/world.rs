@@ -206,6 +206,10 @@ pub enum StartHeading {
     Random,
 }
 
+/// The most cells of a coverage grid: 128 KB of marks, and a bound on what a trace lists per
+/// trial (a cell is listed once, when first covered).
+pub const MAX_COVERAGE_CELLS: usize = 1_000_000;
+
 /// The static part of a simulation, in inches: what never moves. Built once, shared by every
 /// trial and every thread.
 #[derive(Debug, Clone)]
@@ -274,11 +278,13 @@ impl World {
     pub(crate) fn from_file(file: &str, world: &WorldFile, body: &RobotBody) -> Result<World, WorldError> {
         let fail = |field: String, message: String| WorldError { file: file.to_string(), field, message };
         let scale = world.units.inches();
+        // Lengths are used as f32 inches: from a hundredth of an inch (the skin kept between
+        // surfaces) to 1e6 in, so that none rounds to zero or overflows.
         let positive = |field: &str, value: f64| -> Result<f32, WorldError> {
-            if value.is_finite() && value > 0.0 && value * scale < 1e6 {
+            if value.is_finite() && value * scale >= 0.01 && value * scale < 1e6 {
                 Ok((value * scale) as f32)
             } else {
-                Err(fail(field.to_string(), format!("expected a positive length below 1e6 in, found {value}")))
+                Err(fail(field.to_string(), format!("expected a length from 0.01 in to 1e6 in, found {value}")))
             }
         };
         let coordinate = |field: &str, value: f64| -> Result<f32, WorldError> {
@@ -291,8 +297,16 @@ impl World {
         let width = positive("arena.width", world.arena.width)?;
         let height = positive("arena.height", world.arena.height)?;
         let coverage_cell = positive("coverage_cell", world.coverage_cell)?;
-        if (width / coverage_cell) as f64 * (height / coverage_cell) as f64 > 5e7 {
-            return Err(fail("coverage_cell".into(), "the coverage grid would exceed 50 million cells".into()));
+        if (f64::from(width) / f64::from(coverage_cell)).ceil() * (f64::from(height) / f64::from(coverage_cell)).ceil()
+            > MAX_COVERAGE_CELLS as f64
+        {
+            return Err(fail(
+                "coverage_cell".into(),
+                format!(
+                    "the coverage grid would have more than {MAX_COVERAGE_CELLS} cells; use cells of at least {:.2} in",
+                    (f64::from(width) * f64::from(height) / MAX_COVERAGE_CELLS as f64).sqrt() / scale
+                ),
+            ));
         }
         let box_size = positive("box_size", world.box_size)?;
         let coverage_radius = match world.coverage_footprint {
@@ -354,9 +368,14 @@ impl World {
             coordinate("start.position", world.start.position[1])?,
         );
         let start_heading = match world.start.heading {
-            HeadingFile::Degrees(degrees) if degrees.is_finite() => StartHeading::Fixed((degrees as f32).to_radians()),
+            HeadingFile::Degrees(degrees) if (-360.0..=360.0).contains(&degrees) => {
+                StartHeading::Fixed((degrees as f32).to_radians())
+            }
             HeadingFile::Degrees(degrees) => {
-                return Err(fail("start.heading".into(), format!("expected degrees or \"random\", found {degrees}")))
+                return Err(fail(
+                    "start.heading".into(),
+                    format!("expected degrees from -360 to 360, or \"random\", found {degrees}"),
+                ))
             }
             HeadingFile::Random(_) => StartHeading::Random,
         };
@@ -514,7 +533,7 @@ fn generator_of(
                 Err(fail(format!("generate.{field}"), "give the smallest and largest side, as [low, high]".into()))
             };
         };
-        if low.is_finite() && high.is_finite() && low > 0.0 && low <= high && high * scale < 1e6 {
+        if low.is_finite() && high.is_finite() && low * scale >= 0.01 && low <= high && high * scale < 1e6 {
             Ok(((low * scale) as f32, (high * scale) as f32))
         } else {
             Err(fail(format!("generate.{field}"), format!("expected 0 < low <= high, found [{low}, {high}]")))

@@ -1,0 +1,73 @@
+//! Numbers past what they are used at, and inputs that would blow up memory or time: each is
+//! refused with the file and field named, instead of becoming inf, NaN or an abort.
+
+use subsume_dsl::robot::{ProfileLibrary, RobotProfile, BUILTIN_PROFILES};
+use subsume_dsl::source::SourceFile;
+use subsume_runtime::sim::body::RobotBody;
+use subsume_runtime::sim::world::World;
+
+fn body() -> RobotBody {
+    RobotBody::from_profile(&ProfileLibrary::default().find("obelix").unwrap().unwrap())
+}
+
+fn original() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../worlds/original-12x10.toml")).unwrap()
+}
+
+#[test]
+fn world_numbers_are_checked_at_the_precision_they_are_used_at() {
+    let good = original();
+    for (broken, field) in [
+        (good.replace("heading = \"random\"", "heading = 1e39"), "start.heading"),
+        (good.replace("box_size = 12.0", "box_size = 1e-50"), "box_size"),
+        (good.replace("size = [36.0, 24.0]", "size = [1e-50, 24.0]"), "obstacles[0].size"),
+        (good.replace("coverage_cell = 3.0", "coverage_cell = 0.02"), "coverage_cell"),
+        (good.replace("width = 144.0", "width = 1e39"), "arena.width"),
+    ] {
+        let message = World::from_toml("broken.toml", &broken, &body()).unwrap_err().to_string();
+        assert!(message.contains("broken.toml") && message.contains(field), "{message} should name {field}");
+    }
+}
+
+#[test]
+fn profile_numbers_and_sizes_are_bounded() {
+    let good = BUILTIN_PROFILES[0].1;
+    let many_units: String = (0..28).map(|_| "[[sonar.units]]\nmount_deg = 0.0\nfacing_deg = 0.0\n").collect();
+    let one_bin =
+        good.replace("[[sonar.bins]]\nname = \"far\"\nmin_in = 18.0\nmax_in = 30.0\n", &format!("{many_units}"));
+    let sixteen_reduced: String = (0..16)
+        .map(|index| format!("[[reduced_bits]]\nname = \"extra{index}\"\nclass = \"other\"\nbits = [\"bump\"]\n"))
+        .collect();
+    for (broken, field) in [
+        (good.replace("turn_deg = 45.0", "turn_deg = 1e39"), "turn_deg"),
+        (good.replace("radius_in = 6.0", "radius_in = 1e-50"), "body.radius_in"),
+        (good.replace("cone_deg = 20.0", "cone_deg = nan"), "sonar.cone_deg"),
+        (good.replace("mount_deg = -112.0", "mount_deg = nan"), "mount_deg"),
+        (good.replace("name = \"right45\"", "name = \"left45\""), "names two actions"),
+        (one_bin, "reachable states"),
+        (format!("{good}\n{sixteen_reduced}"), "reduced_bits"),
+    ] {
+        let started = std::time::Instant::now();
+        let message = RobotProfile::from_toml("broken.toml", &broken).unwrap_err().to_string();
+        assert!(message.contains(field), "{message} should name {field}");
+        assert!(started.elapsed().as_secs() < 5, "checking took {:?}", started.elapsed());
+    }
+}
+
+#[test]
+fn plan_numbers_past_f32_are_refused() {
+    let architecture = |learner: &str, reward: &str| {
+        format!(
+            "architecture a {{\n robot obelix\n learner {{ {learner} }}\n behavior b {{\n reward {{ {reward} otherwise }}\n }}\n \
+             subsumption {{ b }}\n}}\n"
+        )
+    };
+    for (text, expected) in
+        [(architecture("beta = 0.5", "1e39"), "too large"), (architecture("beta = 1e-46", "1"), "beta")]
+    {
+        let compiled = subsume_dsl::compile(&SourceFile::new("a.arch", text), &ProfileLibrary::default());
+        assert!(compiled.plan.is_none());
+        let messages: Vec<&str> = compiled.diagnostics.iter().map(|diagnostic| diagnostic.message.as_str()).collect();
+        assert!(messages.iter().any(|message| message.contains(expected)), "{messages:?}");
+    }
+}
