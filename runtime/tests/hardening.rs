@@ -33,8 +33,7 @@ fn world_numbers_are_checked_at_the_precision_they_are_used_at() {
 fn profile_numbers_and_sizes_are_bounded() {
     let good = BUILTIN_PROFILES[0].1;
     let many_units: String = (0..28).map(|_| "[[sonar.units]]\nmount_deg = 0.0\nfacing_deg = 0.0\n").collect();
-    let one_bin =
-        good.replace("[[sonar.bins]]\nname = \"far\"\nmin_in = 18.0\nmax_in = 30.0\n", &format!("{many_units}"));
+    let one_bin = good.replace("[[sonar.bins]]\nname = \"far\"\nmin_in = 18.0\nmax_in = 30.0\n", &many_units);
     let sixteen_reduced: String = (0..16)
         .map(|index| format!("[[reduced_bits]]\nname = \"extra{index}\"\nclass = \"other\"\nbits = [\"bump\"]\n"))
         .collect();
