@@ -67,3 +67,39 @@ fn counts_past_their_limits_are_refused_before_anything_runs() {
         assert!(!text(&output).contains("panicked"));
     }
 }
+
+#[test]
+fn deep_and_exploding_architectures_are_refused_quickly() {
+    let directory = scratch("deep-input", true);
+    // 100,000 `not`s (400 KB): the syntax tree keeps only their parity.
+    let nots = format!(
+        "architecture a {{\n robot obelix\n behavior b {{\n applicable {}bump\n reward {{ 1 otherwise }}\n }}\n \
+         subsumption {{ b }}\n}}\n",
+        "not ".repeat(100_000)
+    );
+    // A chain of 40 lets that each use the one before twice: 2^40 tests if inlined.
+    let mut lets = String::from("architecture a {\n robot obelix\n let e0 = bump\n");
+    for index in 1..40 {
+        lets.push_str(&format!(" let e{index} = e{} and e{}\n", index - 1, index - 1));
+    }
+    lets.push_str(" behavior b {\n applicable e39\n reward { 1 otherwise }\n }\n subsumption { b }\n}\n");
+    // A 100,000-line chain of lets, each negating the one before.
+    let mut chain = String::from("architecture a {\n robot obelix\n let n0 = bump\n");
+    for index in 1..100_000 {
+        chain.push_str(&format!(" let n{index} = not n{}\n", index - 1));
+    }
+    chain.push_str(" behavior b {\n applicable n99999\n reward { 1 otherwise }\n }\n subsumption { b }\n}\n");
+    for (name, source, code) in [("nots", nots, None), ("doubling", lets, Some("E0005")), ("chain", chain, None)] {
+        let path = directory.join(format!("{name}.arch"));
+        std::fs::write(&path, source).unwrap();
+        let started = std::time::Instant::now();
+        let output = subsume(&["check", path_str(&path)]);
+        let shown = text(&output);
+        assert!(!shown.contains("overflow") && !shown.contains("panicked"), "{name}: {shown}");
+        assert!(started.elapsed().as_secs() < 20, "{name} took {:?}", started.elapsed());
+        match code {
+            Some(code) => assert!(output.status.code() == Some(1) && shown.contains(code), "{name}: {shown}"),
+            None => assert!(output.status.code().is_some(), "{name} was killed: {shown}"),
+        }
+    }
+}

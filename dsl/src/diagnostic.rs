@@ -24,6 +24,8 @@ pub enum Code {
     NotUtf8,
     /// Parentheses nest deeper than the front end allows.
     NestingTooDeep,
+    /// A condition expands (through its `let`s) to more tests than the front end allows.
+    ExpressionTooLarge,
     /// A name in an expression is not a percept, a `let`, or a keyword.
     UnknownName,
     /// `robot X` names no known robot profile.
@@ -95,6 +97,7 @@ impl Code {
         Code::EmptyFile,
         Code::NotUtf8,
         Code::NestingTooDeep,
+        Code::ExpressionTooLarge,
         Code::UnknownName,
         Code::UnknownRobot,
         Code::UnknownSonarGroup,
@@ -135,6 +138,7 @@ impl Code {
             Code::EmptyFile => "E0002",
             Code::NotUtf8 => "E0003",
             Code::NestingTooDeep => "E0004",
+            Code::ExpressionTooLarge => "E0005",
             Code::UnknownName => "E0101",
             Code::UnknownRobot => "E0102",
             Code::UnknownSonarGroup => "E0103",

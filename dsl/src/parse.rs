@@ -345,12 +345,16 @@ fn build_expr(pair: Pair<Rule>) -> Expr {
         Rule::not_expr => {
             let parts: Vec<Pair<Rule>> = pair.into_inner().collect();
             let (nots, atom) = parts.split_at(parts.len() - 1);
-            let mut expr = build_expr(atom[0].clone());
-            for not in nots.iter().rev() {
-                let span = Span::new(not.as_span().start(), expr.span().end);
-                expr = Expr::Not { operand: Box::new(expr), span };
+            let expr = build_expr(atom[0].clone());
+            // `not not x` is `x`: only the parity of a run of `not`s is kept, so that no run of
+            // them, however long, nests the syntax tree (and everything that walks it) deeply.
+            match nots.first() {
+                Some(first) if nots.len() % 2 == 1 => {
+                    let span = Span::new(first.as_span().start(), expr.span().end);
+                    Expr::Not { operand: Box::new(expr), span }
+                }
+                _ => expr,
             }
-            expr
         }
         Rule::reduce => {
             let mut parts = pair.into_inner();

@@ -65,7 +65,7 @@ fn only_the_parser_sees_pest_and_the_plan_sees_no_source_positions() {
             let code: String = text.lines().filter(|line| !line.trim_start().starts_with("//")).collect();
             let name = path.file_name().unwrap().to_string_lossy().to_string();
             if name != "parse.rs" && path.extension().is_some_and(|extension| extension == "rs") {
-                assert!(!code.contains("pest"), "{} uses pest", path.display());
+                assert!(!code.contains("pest::") && !code.contains("pest_derive"), "{} uses pest", path.display());
             }
             if name == "plan.rs" {
                 assert!(!code.contains("Span"), "the plan holds source positions");

@@ -1,7 +1,7 @@
 //! Behaviors: their clauses, reward lists and fixed policies.
 
 use super::settings::{resolve_learner, LearnerDraft};
-use super::{Context, Lowerer};
+use super::Lowerer;
 use crate::ast::{self, Value};
 use crate::diagnostic::{Code, Diagnostic};
 use crate::plan::*;
@@ -81,7 +81,7 @@ impl Lowerer {
                                 .with_hint("the state machine's rules decide which behavior is active"),
                         );
                     }
-                    applicable = Some(self.lower_expr(condition, Context::Ordinary));
+                    applicable = Some(self.lower_condition(condition));
                 }
                 ast::BehaviorItem::History { value, .. } => {
                     history = self.settings().whole_in_range(value.value, value.span, "history", 0, 1_000_000)
@@ -163,7 +163,7 @@ impl Lowerer {
                     closed = true;
                     Predicate::Const(true)
                 }
-                ast::Condition::If(expr) => self.lower_expr(expr, Context::Ordinary),
+                ast::Condition::If(expr) => self.lower_condition(expr),
             };
             lowered.push(RewardCase { reward, when });
         }
@@ -199,7 +199,7 @@ impl Lowerer {
                     closed = true;
                     Predicate::Const(true)
                 }
-                ast::Condition::If(expr) => self.lower_expr(expr, Context::Ordinary),
+                ast::Condition::If(expr) => self.lower_condition(expr),
             };
             if let Some(action) = action {
                 lowered.push(PolicyRule { action, when });

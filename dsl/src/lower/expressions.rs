@@ -148,6 +148,20 @@ impl Lowerer {
                 Predicate::Const(false)
             }
             name if single && self.lets.contains_key(name) => {
+                if self.failed_lets.contains(name) {
+                    self.condition_uses_failed_let = true;
+                }
+                // Count what inlining costs before copying it, so that a doubling chain of lets
+                // stops at the bound instead of building its whole expansion.
+                let (size, depth) = self.lets[name].0.as_ref().map_or((1, 1), super::predicate_shape);
+                self.condition_size += size;
+                if self.condition_too_large
+                    || self.condition_size > super::MAX_CONDITION_SIZE
+                    || depth > super::MAX_CONDITION_DEPTH
+                {
+                    self.condition_too_large = true;
+                    return Predicate::Const(false);
+                }
                 let predicate = self.lets[name].0.clone().unwrap_or(Predicate::Const(false));
                 match context {
                     Context::Ordinary => predicate,

@@ -46,7 +46,15 @@ pub(crate) const BUILTIN_NAMES: &[&str] =
 
 /// Lowers a parsed architecture. Callers must not run the plan when there were errors.
 pub(crate) fn lower(architecture: &ast::Architecture, profiles: &ProfileLibrary) -> Lowered {
-    let mut lowerer = Lowerer { profile: None, lets: HashMap::new(), diagnostics: Vec::new() };
+    let mut lowerer = Lowerer {
+        profile: None,
+        lets: HashMap::new(),
+        diagnostics: Vec::new(),
+        condition_size: 0,
+        condition_too_large: false,
+        failed_lets: Default::default(),
+        condition_uses_failed_let: false,
+    };
     lowerer.resolve_robot(architecture, profiles);
     lowerer.lower_lets(&architecture.lets);
     let defaults = lowerer.architecture_learner(&architecture.learners);
@@ -82,7 +90,24 @@ struct Lowerer {
     /// Each `let` by name: its lowered predicate (`None` while in a cycle) and its name span.
     lets: HashMap<String, (Option<Predicate>, Span)>,
     diagnostics: Vec<Diagnostic>,
+    /// Tests the condition being lowered holds so far, counting every `let` it inlines.
+    condition_size: usize,
+    /// The condition passed [`MAX_CONDITION_SIZE`]; it lowers to `never` with one diagnostic.
+    condition_too_large: bool,
+    /// `let`s whose own lowering failed: conditions built on them fail without a new message.
+    failed_lets: std::collections::HashSet<String>,
+    /// The condition being lowered uses a failed `let`.
+    condition_uses_failed_let: bool,
 }
+
+/// The most tests (predicate nodes) one condition may expand to through its `let`s. A `let`
+/// is inlined wherever it is used, so a chain of lets that each use the one before twice
+/// doubles with every line: this bound keeps a small file from taking minutes and gigabytes.
+pub const MAX_CONDITION_SIZE: usize = 10_000;
+
+/// The deepest one condition may nest, counting the `let`s it inlines: every later stage walks
+/// predicates recursively, so depth is bounded as well as size.
+pub const MAX_CONDITION_DEPTH: usize = 256;
 
 /// What an expression is being lowered for, which decides what it may mention.
 #[derive(Clone, Copy, PartialEq)]
@@ -96,6 +121,37 @@ enum Context {
 impl Lowerer {
     fn error(&mut self, diagnostic: Diagnostic) {
         self.diagnostics.push(diagnostic);
+    }
+
+    /// Lowers one whole condition (a `let`, an applicability test, a reward case, a policy
+    /// rule or a state-machine guard), refusing one that expands past [`MAX_CONDITION_SIZE`].
+    fn lower_condition(&mut self, expr: &ast::Expr) -> Predicate {
+        self.condition_size = 0;
+        self.condition_too_large = false;
+        self.condition_uses_failed_let = false;
+        let predicate = self.lower_expr(expr, Context::Ordinary);
+        if self.condition_uses_failed_let {
+            return Predicate::Const(false);
+        }
+        let (size, depth) = predicate_shape(&predicate);
+        if self.condition_too_large || size > MAX_CONDITION_SIZE || depth > MAX_CONDITION_DEPTH {
+            self.error(
+                Diagnostic::new(
+                    crate::diagnostic::Code::ExpressionTooLarge,
+                    expr.span(),
+                    format!(
+                        "this condition expands to more than {MAX_CONDITION_SIZE} tests, or nests deeper than \
+                         {MAX_CONDITION_DEPTH}, through its `let`s"
+                    ),
+                )
+                .with_label("too large once every `let` is inlined")
+                .with_hint(
+                    "a `let` is copied wherever it is used; use each `let` once per condition, or fewer of them",
+                ),
+            );
+            return Predicate::Const(false);
+        }
+        predicate
     }
 
     /// A reader of setting values that reports into this lowering's diagnostics.
@@ -118,4 +174,22 @@ impl Lowerer {
         }
         blocks.first().map(|block| self.settings().learner_block(block)).unwrap_or_default()
     }
+}
+
+/// The number of nodes of a predicate and its depth, counted without recursion.
+pub(crate) fn predicate_shape(predicate: &Predicate) -> (usize, usize) {
+    let mut stack = vec![(predicate, 1usize)];
+    let (mut size, mut deepest) = (0, 0);
+    while let Some((node, depth)) = stack.pop() {
+        size += 1;
+        deepest = deepest.max(depth);
+        match node {
+            Predicate::Not(operand) => stack.push((operand, depth + 1)),
+            Predicate::And(operands) | Predicate::Or(operands) => {
+                stack.extend(operands.iter().map(|operand| (operand, depth + 1)))
+            }
+            Predicate::Const(_) | Predicate::Sensor { .. } | Predicate::Action { .. } => {}
+        }
+    }
+    (size, deepest)
 }

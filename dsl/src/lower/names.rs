@@ -1,6 +1,6 @@
 //! Names: the robot an architecture runs on, and its `let`s, lowered in dependency order.
 
-use super::{Context, Lowerer, BUILTIN_NAMES};
+use super::{Lowerer, BUILTIN_NAMES};
 use crate::ast::{self, Expr};
 use crate::diagnostic::{Code, Diagnostic};
 use crate::robot::ProfileLibrary;
@@ -100,7 +100,9 @@ impl Lowerer {
             }
         }
         let mut cyclic = vec![false; declared.len()];
-        for component in petgraph::algo::tarjan_scc(&graph) {
+        // Kosaraju's algorithm walks the graph without recursion (petgraph's Tarjan recurses), so a
+        // chain of 100,000 lets cannot overflow the stack.
+        for component in petgraph::algo::kosaraju_scc(&graph) {
             let self_loop = component.len() == 1 && graph.contains_edge(component[0], component[0]);
             if component.len() > 1 || self_loop {
                 let mut members: Vec<usize> = component.iter().map(|node| graph[*node]).collect();
@@ -126,7 +128,14 @@ impl Lowerer {
         let order = petgraph::algo::toposort(&acyclic, None).unwrap_or_default();
         for node in order {
             let let_ = declared[graph[node]];
-            let predicate = self.lower_expr(&let_.value, Context::Ordinary);
+            let before = self.diagnostics.len();
+            let predicate = self.lower_condition(&let_.value);
+            // A `let` with an error of its own lowers to nothing, like one in a cycle, so that
+            // the `let`s built on it do not repeat the error.
+            let failed = self.condition_uses_failed_let || self.diagnostics[before..].iter().any(Diagnostic::is_error);
+            if failed {
+                self.failed_lets.insert(let_.name.text.clone());
+            }
             if let Some(entry) = self.lets.get_mut(&let_.name.text) {
                 entry.0 = Some(predicate);
             }

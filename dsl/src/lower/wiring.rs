@@ -1,7 +1,7 @@
 //! Wiring: the subsumption network (suppressor nodes and the motor) or the state machine (one
 //! node per behavior, an `any` node, one edge per rule in rule order), as petgraph graphs.
 
-use super::{Context, Lowerer};
+use super::Lowerer;
 use crate::ast::{self, Expr};
 use crate::diagnostic::{Code, Diagnostic};
 use crate::plan::*;
@@ -154,7 +154,7 @@ impl Lowerer {
                     Expr::Path { segments, .. } if segments.len() == 1 && segments[0].text == "expired" => {
                         Guard::Expired
                     }
-                    guard => Guard::When(self.lower_expr(guard, Context::Ordinary)),
+                    guard => Guard::When(self.lower_condition(guard)),
                 };
                 let target = self.behavior_reference(&rule.target, names, Code::UnknownState, "target state");
                 if let (Some(source), Some(target)) = (source, target) {
