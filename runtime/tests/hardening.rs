@@ -70,3 +70,26 @@ fn plan_numbers_past_f32_are_refused() {
         assert!(messages.iter().any(|message| message.contains(expected)), "{messages:?}");
     }
 }
+
+#[test]
+fn loading_a_world_costs_what_it_stores_not_the_arena_s_area() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+    let mut text = String::from(
+        "name = \"big\"\nunits = \"in\"\ncoverage_cell = 100.0\nbox_size = 12.0\n[arena]\nwidth = 100000.0\n\
+         height = 100000.0\n[start]\nposition = [50.0, 50.0]\nheading = 0.0\n",
+    );
+    for _ in 0..10_000 {
+        let (x, y): (f32, f32) = (rng.random_range(200.0..99_800.0), rng.random_range(200.0..99_800.0));
+        text.push_str(&format!("[[obstacles]]\ncenter = [{x}, {y}]\nsize = [20.0, 20.0]\n"));
+    }
+    let empty =
+        "name = \"empty\"\nunits = \"in\"\ncoverage_cell = 1000.0\nbox_size = 12.0\n[arena]\nwidth = 999999.0\n\
+                 height = 999999.0\n[start]\nposition = [50.0, 50.0]\nheading = 0.0\n";
+    for (name, world) in [("10,000 obstacles", text.as_str()), ("an empty 999,999 in arena", empty)] {
+        let started = std::time::Instant::now();
+        World::from_toml("big.toml", world, &body()).unwrap();
+        // Generous for a debug build: the old broad phase took minutes (cells x obstacles).
+        assert!(started.elapsed().as_secs() < 10, "{name} took {:?} to load", started.elapsed());
+    }
+}
