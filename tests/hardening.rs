@@ -103,3 +103,73 @@ fn deep_and_exploding_architectures_are_refused_quickly() {
         }
     }
 }
+
+fn small_study() -> String {
+    std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
+        .unwrap()
+        .replace("../../", &format!("{}/", workspace().display()))
+}
+
+#[test]
+fn a_torn_journal_line_is_dropped_and_reported_on_resume() {
+    let directory = scratch("torn", true);
+    let study = directory.join("study.toml");
+    std::fs::write(&study, small_study()).unwrap();
+    let out = directory.join("out");
+    let run = |seeds: &str, resume: bool| {
+        let mut arguments = vec!["study", path_str(&study), "--seeds", seeds, "--quiet", "--out", path_str(&out)];
+        if resume {
+            arguments.push("--resume");
+        }
+        subsume(&arguments)
+    };
+    assert!(run("2", false).status.success());
+    // A kill in the middle of a write leaves a record without its newline.
+    let journal = out.join("runs.jsonl");
+    let mut bytes = std::fs::read(&journal).unwrap();
+    bytes.extend_from_slice(b"{\"study\":\"small\",\"fingerprint\":\"0\",\"se");
+    std::fs::write(&journal, bytes).unwrap();
+    let output = run("3", true);
+    assert!(output.status.success(), "{}", text(&output));
+    assert!(text(&output).contains("dropped a torn last record"), "{}", text(&output));
+    assert!(out.join("report.previous.md").exists(), "the report a resume replaces is kept");
+    // The journal is whole again: a further resume and the report read it.
+    let output = run("4", true);
+    assert!(output.status.success(), "{}", text(&output));
+    let lines = std::fs::read_to_string(&journal).unwrap();
+    assert_eq!(lines.lines().count(), 4, "{lines}");
+    assert!(lines.ends_with('\n'));
+}
+
+#[test]
+fn a_second_run_on_a_locked_output_folder_is_refused() {
+    let directory = scratch("locked", true);
+    let study = directory.join("study.toml");
+    std::fs::write(&study, small_study()).unwrap();
+    let out = directory.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let lock =
+        std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(out.join(".subsume.lock")).unwrap();
+    lock.try_lock().unwrap();
+    let output = subsume(&["study", path_str(&study), "--seeds", "1", "--quiet", "--out", path_str(&out)]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("in use by another subsume run"), "{}", text(&output));
+    drop(lock);
+    let output = subsume(&["study", path_str(&study), "--seeds", "1", "--quiet", "--out", path_str(&out)]);
+    assert!(output.status.success(), "{}", text(&output));
+}
+
+#[test]
+fn names_that_would_leave_the_output_folder_are_refused() {
+    let directory = scratch("traversal", true);
+    for (from, to) in [("name = \"small\"", "name = \"../escaped\""), ("id = \"three\"", "id = \"../../three\"")] {
+        let study = directory.join("study.toml");
+        std::fs::write(&study, small_study().replace(from, to)).unwrap();
+        let out = directory.join("out");
+        let output =
+            subsume(&["study", path_str(&study), "--seeds", "1", "--quiet", "--out", path_str(&out), "--force"]);
+        assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+        assert!(text(&output).contains("must be letters, digits"), "{}", text(&output));
+        assert!(!directory.join("escaped").exists() && !directory.parent().unwrap().join("three").exists());
+    }
+}

@@ -3,7 +3,7 @@
 
 use crate::output::{print_stdout, write_file};
 use crate::pictures::{encode_for_path, map::map_svg};
-use crate::study::execute::{read_journal, run_jobs, Execution, SeedRuns};
+use crate::study::execute::{read_journal, repair_journal, run_jobs, Execution, SeedRuns};
 use crate::study::file::Study;
 use crate::study::plots::{bar_chart, learning_curves};
 use crate::study::readings::Reading;
@@ -83,6 +83,13 @@ pub fn run_studies(
     let out = &options.out;
     let journal = out.join(JOURNAL);
     prepare_output_directory(out, options)?;
+    let _lock = lock_output_directory(out)?;
+    if options.resume && journal.exists() {
+        let dropped = repair_journal(&journal)?;
+        if dropped > 0 {
+            crate::say!("resuming: dropped a torn last record ({dropped} bytes) from {}", journal.display());
+        }
+    }
     let mut done: Vec<SeedRuns> = if options.resume && journal.exists() { read_journal(&journal)? } else { Vec::new() };
     done.retain(|runs| studies.iter().any(|study| study.name == runs.study && study.fingerprint == runs.fingerprint));
     let jobs: Vec<(usize, u64)> = jobs_for(&studies, options.seeds, options.shard)
@@ -135,14 +142,46 @@ pub fn run_studies(
     Ok(ExitCode::SUCCESS)
 }
 
+/// Takes the output folder for this process alone: a second run on the same `--out` is
+/// refused while the first holds the lock (released when the process ends, however it ends).
+fn lock_output_directory(out: &Path) -> Result<std::fs::File, String> {
+    let path = out.join(".subsume.lock");
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|error| format!("cannot lock {}: {error}", out.display()))?;
+    match file.try_lock() {
+        Ok(()) => Ok(file),
+        Err(std::fs::TryLockError::WouldBlock) => {
+            Err(format!("{} is in use by another subsume run; wait for it or choose another --out", out.display()))
+        }
+        Err(std::fs::TryLockError::Error(error)) => Err(format!("cannot lock {}: {error}", out.display())),
+    }
+}
+
 /// Refuses to mix with, or overwrite, an earlier report unless asked to.
 fn prepare_output_directory(out: &Path, options: &StudyOptions) -> Result<(), String> {
-    let occupied = std::fs::read_dir(out).map(|mut entries| entries.next().is_some()).unwrap_or(false);
+    let occupied = std::fs::read_dir(out)
+        .map(|entries| entries.flatten().any(|entry| entry.file_name() != ".subsume.lock"))
+        .unwrap_or(false);
     if occupied && !options.force && !options.resume {
+        let resumable = out.join(JOURNAL).exists();
         return Err(format!(
-            "{} already holds results; pass --force to replace them, --resume to continue them, or choose another --out",
-            out.display()
+            "{} already holds results; pass --force to replace them{}, or choose another --out",
+            out.display(),
+            if resumable { ", --resume to continue the interrupted run it holds" } else { "" }
         ));
+    }
+    if options.resume && out.join("report.md").exists() {
+        // Resuming rewrites the report from every finished seed; the one it replaces is kept.
+        std::fs::rename(out.join("report.md"), out.join("report.previous.md"))
+            .map_err(|error| format!("cannot keep the previous report in {}: {error}", out.display()))?;
+        crate::say!(
+            "resuming: the report, results and pictures in {} are rewritten; the previous report is kept as report.previous.md",
+            out.display()
+        );
     }
     std::fs::create_dir_all(out).map_err(|error| format!("cannot create {}: {error}", out.display()))?;
     if options.force && !options.resume {

@@ -104,8 +104,11 @@ pub fn run_jobs(
                 let runs = run_seed(&studies[*study], *seed);
                 if let Some(journal) = &journal {
                     let written = serde_json::to_string(&runs).map_err(|error| error.to_string()).and_then(|line| {
+                        // The record and its newline in one write, so that an interruption leaves
+                        // whole lines or a torn last one, never a record glued to the next.
+                        let record = line + "\n";
                         let mut file = journal.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-                        writeln!(file, "{line}").and_then(|()| file.flush()).map_err(|error| error.to_string())
+                        file.write_all(record.as_bytes()).and_then(|()| file.flush()).map_err(|error| error.to_string())
                     });
                     if let Err(error) = written {
                         *journal_error.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) = Some(error);
@@ -117,10 +120,35 @@ pub fn run_jobs(
             .collect()
     });
     progress.finish_and_clear();
+    if let Some(journal) = journal {
+        // On disk before the report is written from it.
+        let file = journal.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if let Err(error) = file.sync_data() {
+            return Err(format!("cannot write the journal of finished runs: {error}"));
+        }
+    }
     if let Some(error) = journal_error.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner()) {
         return Err(format!("cannot write the journal of finished runs: {error}"));
     }
     Ok(results.into_iter().flatten().collect())
+}
+
+/// Cuts a torn last line (one without its newline, left by a kill or a full disk) off a
+/// journal, so that appending goes on from whole lines. Returns how many bytes were dropped.
+pub fn repair_journal(path: &std::path::Path) -> Result<usize, String> {
+    let bytes = std::fs::read(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+    if bytes.is_empty() || bytes.ends_with(b"\n") {
+        return Ok(0);
+    }
+    let keep = bytes.iter().rposition(|byte| *byte == b'\n').map_or(0, |index| index + 1);
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(|error| format!("cannot repair {}: {error}", path.display()))?;
+    file.set_len(keep as u64)
+        .and_then(|()| file.sync_data())
+        .map_err(|error| format!("cannot repair {}: {error}", path.display()))?;
+    Ok(bytes.len() - keep)
 }
 
 /// Reads a journal or partial file of finished jobs (JSON lines), skipping a torn last line.

@@ -17,7 +17,7 @@ use toml::Spanned;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct StudyFile {
-    name: String,
+    name: Spanned<String>,
     title: String,
     #[serde(default)]
     description: String,
@@ -261,6 +261,23 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
         Origin::Builtin(name) => Path::new(name).parent().map(Path::to_path_buf).unwrap_or_default(),
     };
     let mut problems: Vec<String> = Vec::new();
+    // Names become file and folder names of the report: they may not reach outside it.
+    if !is_file_name(parsed.name.get_ref()) {
+        problems.push(format!(
+            "{}: study name `{}` must be letters, digits, `-`, `_` or `.`, not starting with `.`",
+            located.at(&parsed.name),
+            parsed.name.get_ref()
+        ));
+    }
+    for experiment in &parsed.experiments {
+        if !is_file_name(experiment.id.get_ref()) {
+            problems.push(format!(
+                "{}: experiment id `{}` must be letters, digits, `-`, `_` or `.`, not starting with `.`",
+                located.at(&experiment.id),
+                experiment.id.get_ref()
+            ));
+        }
+    }
     let mut fingerprint_text = text.clone();
     if !reading.is_default() {
         // A reading changes what every experiment runs: its runs are never mixed with another's.
@@ -413,7 +430,11 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
         return Err(format!("{origin_name} is not a valid study; nothing was run:\n  {}", problems.join("\n  ")));
     }
     Ok(Study {
-        name: if reading.is_default() { parsed.name } else { format!("{}@{}", parsed.name, reading.id) },
+        name: if reading.is_default() {
+            parsed.name.into_inner()
+        } else {
+            format!("{}@{}", parsed.name.get_ref(), reading.id)
+        },
         reading: reading.clone(),
         worlds_swapped,
         title: parsed.title,
@@ -427,6 +448,14 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
         trajectories,
         min_seeds: parsed.min_seeds.unwrap_or(DEFAULT_MIN_PAIRS),
     })
+}
+
+/// Whether a name is safe as a file name inside the output folder.
+fn is_file_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= 100
+        && !name.starts_with('.')
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
 }
 
 /// Which way a comparison's quantity improves: its measure's direction, or none for a
