@@ -107,7 +107,7 @@ pub(crate) fn run_trials(
                 trial_trace.active.push(decision.active.map_or(u16::MAX, |behavior| behavior as u16));
             }
             moves += 1;
-            if moves % every == 0 {
+            if moves.is_multiple_of(every) {
                 for (points, tally) in curve.iter_mut().zip(&tallies) {
                     points.push(tally.average_reward());
                 }
