@@ -63,3 +63,36 @@ macro_rules! say {
         $crate::output::print_stderr(&format!("{}\n", format_args!($($argument)*)))
     };
 }
+
+/// Checks, before a long run starts, that every output can be written: no two outputs name one
+/// file, none exists unless `force` (a dangling symbolic link counts as existing), and each
+/// one's folder can take a new file. `outputs` pairs each path with the flag that named it.
+pub fn check_destinations(outputs: &[(&str, &Path)], force: bool) -> Result<(), String> {
+    for (index, (flag, path)) in outputs.iter().enumerate() {
+        if let Some((other, _)) = outputs[..index].iter().find(|(_, earlier)| earlier == path) {
+            return Err(format!("{other} and {flag} both name {}; give each its own file", path.display()));
+        }
+        if let Ok(metadata) = std::fs::symlink_metadata(path) {
+            if metadata.file_type().is_symlink() && std::fs::metadata(path).is_err() {
+                return Err(format!(
+                    "{flag} {} is a dangling symbolic link; remove it or choose another path",
+                    path.display()
+                ));
+            }
+            if metadata.is_dir() {
+                return Err(format!("{flag} {} is a folder; name a file", path.display()));
+            }
+            if !force {
+                return Err(format!("{} already exists; pass --force to overwrite it", path.display()));
+            }
+        }
+        let directory = path.parent().filter(|parent| !parent.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        std::fs::create_dir_all(directory)
+            .map_err(|error| format!("{flag}: cannot create {}: {error}", directory.display()))?;
+        let probe = directory.join(format!(".subsume-probe.{}", std::process::id()));
+        std::fs::File::create(&probe)
+            .and_then(|_| std::fs::remove_file(&probe))
+            .map_err(|error| format!("{flag}: cannot write into {}: {error}", directory.display()))?;
+    }
+    Ok(())
+}

@@ -173,3 +173,29 @@ fn names_that_would_leave_the_output_folder_are_refused() {
         assert!(!directory.join("escaped").exists() && !directory.parent().unwrap().join("three").exists());
     }
 }
+
+#[cfg(unix)]
+#[test]
+fn bad_destinations_are_refused_before_the_run_starts() {
+    let directory = scratch("destinations", true);
+    let dangling = directory.join("dangling.json");
+    std::os::unix::fs::symlink(directory.join("nowhere/at/all"), &dangling).unwrap();
+    let same = directory.join("same.out");
+    let run = |extra: &[&str]| {
+        let mut arguments =
+            vec!["run", "architectures/obelix3.arch", "--world", "worlds/original.toml", "--steps", "20"];
+        arguments.extend_from_slice(extra);
+        subsume(&arguments)
+    };
+    for (extra, expected) in [
+        (vec!["--json", path_str(&dangling)], "dangling symbolic link"),
+        (vec!["--json", path_str(&same), "--csv", path_str(&same), "--force"], "both name"),
+        (vec!["--json", path_str(&directory)], "is a folder"),
+    ] {
+        let output = run(&extra);
+        assert_eq!(output.status.code(), Some(1), "{extra:?}: {}", text(&output));
+        assert!(text(&output).contains(expected), "{}", text(&output));
+        // Refused before the run: nothing printed of it.
+        assert!(!text(&output).contains("distance travelled"), "{}", text(&output));
+    }
+}

@@ -5,7 +5,7 @@
 //! is in docs/ab.md).
 
 use crate::inputs::{architecture_of_file, read_text, setup_error};
-use crate::output::{print_stdout, write_file};
+use crate::output::{check_destinations, print_stdout, write_file};
 use crate::pictures::encode_for_path;
 use crate::study::execute::{run_jobs, Execution};
 use crate::study::file::{fingerprint, measure_names, Comparison, Expectation, Experiment, Study};
@@ -172,11 +172,16 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
     if arguments.architectures.len() != 2 && !(arguments.set_a.is_empty() && arguments.set_b.is_empty()) {
         return Err("--set-a and --set-b need exactly two architectures; use --set for all of them".into());
     }
-    for path in [&arguments.json, &arguments.csv, &arguments.plot, &arguments.profile].into_iter().flatten() {
-        if path.exists() && !arguments.force {
-            return Err(format!("{} already exists; pass --force to overwrite it", path.display()));
-        }
-    }
+    let outputs: Vec<(&str, &std::path::Path)> = [
+        ("--json", &arguments.json),
+        ("--csv", &arguments.csv),
+        ("--plot", &arguments.plot),
+        ("--profile", &arguments.profile),
+    ]
+    .into_iter()
+    .filter_map(|(flag, path)| path.as_deref().map(|path| (flag, path)))
+    .collect();
+    check_destinations(&outputs, arguments.force)?;
     let mut arms = Vec::new();
     let mut compiled = Vec::new();
     for (index, path) in arguments.architectures.iter().enumerate() {

@@ -1,7 +1,7 @@
 //! `subsume run ARCH --world WORLD [--trials N] [--steps M] [--seed S] [--set K=V]...`
 
 use crate::inputs::{architecture_of_file, read_text, setup_error};
-use crate::output::{print_stdout, write_file};
+use crate::output::{check_destinations, print_stdout, write_file};
 use crate::report_text::{run_csv, run_tables};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -54,11 +54,16 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
     let tables_origin = arguments.load_tables.as_ref().map(|path| path.display().to_string());
     let tables_text = arguments.load_tables.as_deref().map(read_text).transpose()?;
     // Check every output before the run, so that a long run never ends in a refused write.
-    for path in [&arguments.json, &arguments.csv, &arguments.trace, &arguments.save_tables].into_iter().flatten() {
-        if path.exists() && !arguments.force {
-            return Err(format!("{} already exists; pass --force to overwrite it", path.display()));
-        }
-    }
+    let outputs: Vec<(&str, &std::path::Path)> = [
+        ("--json", &arguments.json),
+        ("--csv", &arguments.csv),
+        ("--trace", &arguments.trace),
+        ("--save-tables", &arguments.save_tables),
+    ]
+    .into_iter()
+    .filter_map(|(flag, path)| path.as_deref().map(|path| (flag, path)))
+    .collect();
+    check_destinations(&outputs, arguments.force)?;
     let experiment = Experiment::new(ExperimentSetup {
         plan,
         profile,
