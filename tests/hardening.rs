@@ -199,3 +199,41 @@ fn bad_destinations_are_refused_before_the_run_starts() {
         assert!(!text(&output).contains("distance travelled"), "{}", text(&output));
     }
 }
+
+#[test]
+fn merge_knows_how_many_shards_and_seeds_it_expects() {
+    let directory = scratch("merge-checks", true);
+    let study = directory.join("study.toml");
+    std::fs::write(&study, small_study()).unwrap();
+    let shard = |k: &str, seeds: &str, out: &std::path::Path| {
+        let output =
+            subsume(&["study", path_str(&study), "--seeds", seeds, "--shard", k, "--quiet", "--out", path_str(out)]);
+        assert!(output.status.success(), "{}", text(&output));
+    };
+    let (one, two, other) = (directory.join("one"), directory.join("two"), directory.join("other"));
+    shard("1/2", "3", &one);
+    shard("2/2", "3", &two);
+    shard("2/2", "4", &other);
+    let merged = directory.join("merged");
+    let merge = |parts: &[&std::path::Path]| {
+        let mut arguments = vec!["merge"];
+        arguments.extend(parts.iter().map(|part| path_str(part)));
+        arguments.extend(["--study", path_str(&study), "--out", path_str(&merged), "--force"]);
+        subsume(&arguments)
+    };
+    let junk = directory.join("junk.jsonl");
+    std::fs::write(&junk, "not a record\n").unwrap();
+    for (parts, expected) in [
+        (vec![one.join("runs.jsonl")], "missing"),
+        (vec![one.join("runs.jsonl"), other.join("runs.jsonl")], "of another run"),
+        (vec![one.join("runs.jsonl"), one.join("runs.jsonl")], "given twice"),
+        (vec![junk.clone()], "not the journal of a `--shard` run"),
+    ] {
+        let parts: Vec<&std::path::Path> = parts.iter().map(|part| part.as_path()).collect();
+        let output = merge(&parts);
+        assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+        assert!(text(&output).contains(expected), "{expected}: {}", text(&output));
+    }
+    let output = merge(&[&one.join("runs.jsonl"), &two.join("runs.jsonl")]);
+    assert!(output.status.success(), "{}", text(&output));
+}

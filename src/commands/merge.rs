@@ -3,6 +3,7 @@
 
 use crate::commands::reproduce::reproduced_studies;
 use crate::commands::studies::write_report;
+use crate::commands::studies::{ShardRecord, SHARD_FILE, SHARD_FORMAT};
 use crate::study::execute::read_journal;
 use crate::study::file::load_study;
 use crate::study::robustness::robustness;
@@ -48,9 +49,54 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
             .collect::<Result<Vec<_>, _>>()?;
         (studies, None)
     };
+    // Every part is a shard's journal with its shard.json beside it; together they must be
+    // shards 1 to N of one run, each once.
     let mut runs = Vec::new();
+    let mut records: Vec<ShardRecord> = Vec::new();
     for part in &arguments.parts {
+        let beside = part.parent().unwrap_or(Path::new(".")).join(SHARD_FILE);
+        let text = std::fs::read_to_string(&beside).map_err(|_| {
+            format!(
+                "{}: no {} beside it, so it is not the journal of a `--shard` run",
+                part.display(),
+                beside.display()
+            )
+        })?;
+        let record: ShardRecord = serde_json::from_str(&text)
+            .ok()
+            .filter(|record: &ShardRecord| record.format == SHARD_FORMAT)
+            .ok_or_else(|| format!("{}: not a subsume shard record", beside.display()))?;
+        if let Some(first) = records.first() {
+            if (first.of, first.seeds, first.holm, &first.studies)
+                != (record.of, record.seeds, record.holm, &record.studies)
+            {
+                return Err(format!(
+                    "{}: shard {}/{} is of another run than shard {}/{} (shards, seeds, studies or --holm differ)",
+                    part.display(),
+                    record.shard,
+                    record.of,
+                    first.shard,
+                    first.of
+                ));
+            }
+        }
+        if records.iter().any(|earlier| earlier.shard == record.shard) {
+            return Err(format!("{}: shard {}/{} is given twice", part.display(), record.shard, record.of));
+        }
+        records.push(record);
         runs.extend(read_journal(part)?);
+    }
+    let expected = records.first().map_or(0, |record| record.of);
+    let missing: Vec<String> = (1..=expected)
+        .filter(|k| !records.iter().any(|record| record.shard == *k))
+        .map(|k| format!("{k}/{expected}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!("shards {} are missing; merge needs all {expected}", missing.join(", ")));
+    }
+    let seeds = records.first().map_or(0, |record| record.seeds);
+    if records.first().is_some_and(|record| record.holm != arguments.holm) {
+        return Err("the shards were run with a different --holm than this merge; give the same".into());
     }
     if let Some(unknown) = runs.iter().find(|runs| !studies.iter().any(|study| study.name == runs.study)) {
         return Err(format!("the parts hold runs of study `{}`, which was not given with --study", unknown.study));
@@ -60,14 +106,8 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
     {
         return Err(format!("{} already holds results; pass --force to replace them", arguments.out.display()));
     }
-    let summaries = studies
-        .iter()
-        .map(|study| {
-            let seeds =
-                runs.iter().filter(|runs| runs.study == study.name).map(|runs| runs.seed).max().unwrap_or(0) as usize;
-            summarise(study, seeds, &runs, arguments.holm)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let summaries =
+        studies.iter().map(|study| summarise(study, seeds, &runs, arguments.holm)).collect::<Result<Vec<_>, _>>()?;
     let table = readings.filter(|readings| readings.len() > 1).map(|readings| robustness(&readings, &summaries));
     let (studies, summaries): (Vec<_>, Vec<_>) =
         studies.into_iter().zip(summaries).filter(|(study, _)| study.reading.is_default()).unzip();

@@ -62,6 +62,24 @@ fn parse_shard(text: &str) -> Result<(usize, usize), String> {
 
 const JOURNAL: &str = "runs.jsonl";
 
+/// What a shard's folder says about the run it is part of, beside its journal, so that a
+/// merge knows how many shards and seeds to expect.
+pub const SHARD_FILE: &str = "shard.json";
+pub const SHARD_FORMAT: &str = "subsume-shard";
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShardRecord {
+    pub format: String,
+    pub version: u32,
+    pub shard: usize,
+    pub of: usize,
+    pub seeds: usize,
+    pub holm: bool,
+    /// Each study's name and fingerprint.
+    pub studies: Vec<(String, String)>,
+}
+
 /// Every (study, seed) job, in a fixed order; a shard takes every N-th.
 pub fn jobs_for(studies: &[Study], seeds: usize, shard: Option<(usize, usize)>) -> Vec<(usize, u64)> {
     let all = (0..studies.len()).flat_map(|study| (1..=seeds as u64).map(move |seed| (study, seed)));
@@ -117,6 +135,17 @@ pub fn run_studies(
         return Ok(ExitCode::from(130));
     }
     if let Some((k, n)) = options.shard {
+        let record = ShardRecord {
+            format: SHARD_FORMAT.into(),
+            version: 1,
+            shard: k,
+            of: n,
+            seeds: options.seeds,
+            holm: options.holm,
+            studies: studies.iter().map(|study| (study.name.clone(), study.fingerprint.clone())).collect(),
+        };
+        let text = serde_json::to_string_pretty(&record).map_err(|error| error.to_string())? + "\n";
+        write_file(&out.join(SHARD_FILE), text.as_bytes(), true)?;
         crate::say!(
             "shard {k}/{n}: {} seed runs written to {}; combine every shard with `subsume merge PARTS... --out DIR`",
             done.len(),
