@@ -1,5 +1,6 @@
 //! The shipped studies, architectures, worlds and robot profile, compiled into the binary so
-//! that `subsume reproduce` runs from any directory. Files on disk take precedence.
+//! that `subsume reproduce` runs from any directory. A path the user gives is always read from
+//! disk; built-in files are reached by bare name (`obelix3`) or from a built-in study.
 
 use std::path::{Component, Path, PathBuf};
 
@@ -47,21 +48,56 @@ impl Origin {
     }
 }
 
-/// Reads `path` (relative to `base` unless absolute) from disk, or else the built-in copy of
-/// the shipped file it names.
-pub fn read(base: &Path, path: &str) -> Result<(Origin, String), String> {
+/// Reads `path` as a file on disk (relative to `base` unless absolute): a path that is given is
+/// read from disk or is an error, never silently replaced by a built-in copy.
+pub fn read_disk(base: &Path, path: &str) -> Result<(Origin, String), String> {
     let joined = base.join(path);
-    if joined.is_file() {
-        return std::fs::read_to_string(&joined)
-            .map(|text| (Origin::Disk(joined.clone()), text))
-            .map_err(|error| format!("cannot read {}: {error}", joined.display()));
-    }
-    let key = normal(&joined);
+    std::fs::read_to_string(&joined)
+        .map(|text| (Origin::Disk(joined.clone()), text))
+        .map_err(|error| format!("cannot read {}: {error}", joined.display()))
+}
+
+/// Reads a shipped file by its path from the project root (`studies/m97.toml`), or by a path
+/// relative to another built-in file's folder (`../worlds/original.toml` from `studies/`).
+pub fn read_builtin(base: &Path, path: &str) -> Result<(Origin, String), String> {
+    let key = normal(&base.join(path));
     FILES
         .iter()
-        .find(|(name, _)| key == *name || key.ends_with(&format!("/{name}")))
+        .find(|(name, _)| key == *name)
         .map(|(name, text)| (Origin::Builtin(name.to_string()), text.to_string()))
-        .ok_or_else(|| format!("no file {} (neither on disk nor built in)", joined.display()))
+        .ok_or_else(|| format!("no built-in file {key}"))
+}
+
+/// Reads a file named relative to the folder of a file of `origin`: a file on disk names files
+/// on disk, a built-in file names built-in files.
+pub fn read_beside(origin: &Origin, base: &Path, path: &str) -> Result<(Origin, String), String> {
+    match origin {
+        Origin::Disk(_) => read_disk(base, path),
+        Origin::Builtin(_) => read_builtin(base, path),
+    }
+}
+
+/// A file the user named: a path (with a `/` or an extension) is read from disk; a bare name
+/// (`obelix3`, `original`, `m97`) is the shipped file of that name in `folder`.
+pub fn read_named(folder: &str, extension: &str, given: &Path) -> Result<(Origin, String), String> {
+    let text = given.to_string_lossy();
+    let bare = !text.contains('/') && !text.contains('\\') && given.extension().is_none();
+    if bare {
+        let name = format!("{folder}/{text}.{extension}");
+        return read_builtin(Path::new(""), &name).map_err(|_| {
+            let known: Vec<&str> = FILES
+                .iter()
+                .filter_map(|(path, _)| {
+                    path.strip_prefix(&format!("{folder}/"))?.strip_suffix(&format!(".{extension}"))
+                })
+                .collect();
+            format!(
+                "`{text}` is no built-in {folder} file (built in: {}); give a path to read a file",
+                known.join(", ")
+            )
+        });
+    }
+    read_disk(Path::new(""), &text)
 }
 
 /// A path with `.` and `..` folded, as a `/`-separated string.

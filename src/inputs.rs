@@ -22,8 +22,26 @@ pub fn profile_library_for(path: &Path) -> ProfileLibrary {
 
 /// Reads and compiles one architecture file.
 pub fn compile_file(path: &Path) -> Result<(SourceFile, Compiled), String> {
+    if is_bare_name(path) {
+        // A bare name is a shipped architecture, compiled against the built-in profiles.
+        let (origin, text) = crate::embedded::read_named("architectures", "arch", path)?;
+        return Ok(subsume_dsl::compile_bytes(&origin.describe(), text.as_bytes(), &ProfileLibrary::default()));
+    }
     let bytes = std::fs::read(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
     Ok(subsume_dsl::compile_bytes(&path.display().to_string(), &bytes, &profile_library_for(path)))
+}
+
+/// A name without a folder or an extension: the name of a shipped file.
+pub fn is_bare_name(path: &Path) -> bool {
+    let text = path.to_string_lossy();
+    !text.is_empty() && !text.contains(['/', '\\']) && path.extension().is_none()
+}
+
+/// The text of a world the user named: a path on disk, or a shipped world by bare name.
+/// Returns the name to show in messages, and the text.
+pub fn world_text(path: &Path) -> Result<(String, String), String> {
+    let (origin, text) = crate::embedded::read_named("worlds", "toml", path)?;
+    Ok((origin.describe(), text))
 }
 
 /// Colour when standard error is a terminal and `NO_COLOR` is unset.
@@ -93,7 +111,6 @@ pub fn load_world(
     path: &Path,
     body: &subsume_runtime::sim::body::RobotBody,
 ) -> Result<subsume_runtime::sim::world::World, String> {
-    let text = read_text(path)?;
-    subsume_runtime::sim::world::World::from_toml(&path.display().to_string(), &text, body)
-        .map_err(|error| error.to_string())
+    let (origin, text) = world_text(path)?;
+    subsume_runtime::sim::world::World::from_toml(&origin, &text, body).map_err(|error| error.to_string())
 }

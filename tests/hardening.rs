@@ -237,3 +237,28 @@ fn merge_knows_how_many_shards_and_seeds_it_expects() {
     let output = merge(&[&one.join("runs.jsonl"), &two.join("runs.jsonl")]);
     assert!(output.status.success(), "{}", text(&output));
 }
+
+#[test]
+fn a_given_path_is_read_from_disk_or_is_an_error_and_bare_names_are_built_in() {
+    let elsewhere = scratch("paths", true);
+    let run_in = |arguments: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_subsume")).current_dir(&elsewhere).args(arguments).output().unwrap()
+    };
+    // A path that does not exist is an error, even when its tail names a shipped file.
+    let output = run_in(&["ab", "/no/such/architectures/obelix3.arch", "obelix6", "--world", "sparse", "--seeds", "1"]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("/no/such/architectures/obelix3.arch"), "{}", text(&output));
+    let output = run_in(&["study", "studies/m97.toml", "--seeds", "1"]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    // Bare names reach the shipped files from any folder.
+    let output = run_in(&["run", "obelix3", "--world", "original", "--trials", "1", "--steps", "10"]);
+    assert!(output.status.success(), "{}", text(&output));
+    let output = run_in(&["run", "obelix9", "--world", "original"]);
+    assert!(text(&output).contains("built in: obelix3"), "{}", text(&output));
+    // A study file on disk names files on disk: a missing one is an error, not a built-in copy.
+    let study = elsewhere.join("copy.toml");
+    std::fs::write(&study, std::fs::read_to_string(workspace().join("studies/mc91.toml")).unwrap()).unwrap();
+    let output = run_in(&["study", path_str(&study), "--seeds", "1", "--out", path_str(&elsewhere.join("out"))]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("cannot read"), "{}", text(&output));
+}

@@ -4,7 +4,7 @@
 //! per-seed values and the provenance needed to recompute anything (the JSON and CSV schema
 //! is in docs/ab.md).
 
-use crate::inputs::{architecture_of_file, read_text, setup_error};
+use crate::inputs::{architecture_of_file, is_bare_name, read_text, setup_error, world_text};
 use crate::output::{check_destinations, print_stdout, write_file};
 use crate::pictures::encode_for_path;
 use crate::study::execute::{run_jobs, Execution};
@@ -185,7 +185,11 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
     let mut arms = Vec::new();
     let mut compiled = Vec::new();
     for (index, path) in arguments.architectures.iter().enumerate() {
-        let bytes = read_text(path)?;
+        let bytes = if is_bare_name(path) {
+            crate::embedded::read_named("architectures", "arch", path)?.1
+        } else {
+            read_text(path)?
+        };
         let (plan, profile) = architecture_of_file(path)?;
         let mut overrides = arguments.set.clone();
         overrides.extend(match index {
@@ -205,8 +209,7 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
     let mut studies = Vec::new();
     let mut worlds = Vec::new();
     for path in &arguments.worlds {
-        let text = read_text(path)?;
-        let origin = path.display().to_string();
+        let (origin, text) = world_text(path)?;
         let mut experiments = Vec::new();
         let mut protocol = None;
         for (arm, (plan, profile)) in arms.iter().zip(&compiled) {

@@ -42,11 +42,7 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
         let (studies, readings) = reproduced_studies(&arguments.readings)?;
         (studies, Some(readings))
     } else {
-        let studies = arguments
-            .studies
-            .iter()
-            .map(|path| load_study(Path::new("."), &path.to_string_lossy()))
-            .collect::<Result<Vec<_>, _>>()?;
+        let studies = arguments.studies.iter().map(|path| load_study(path)).collect::<Result<Vec<_>, _>>()?;
         (studies, None)
     };
     // Every part is a shard's journal with its shard.json beside it; together they must be

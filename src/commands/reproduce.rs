@@ -4,7 +4,7 @@
 
 use crate::commands::studies::{run_studies, StudyOptions};
 use crate::embedded::{self, READINGS, REPRODUCED_STUDIES};
-use crate::study::file::{load_study_under, Study};
+use crate::study::file::{load_builtin_study_under, Study};
 use crate::study::readings::{load_readings, Reading};
 use std::path::Path;
 use std::process::ExitCode;
@@ -27,7 +27,7 @@ pub fn run(arguments: &ReproduceArguments) -> Result<ExitCode, String> {
 /// The reproduced studies under the readings `choice` names (`all`, `none` or a list of
 /// ids): the default reading's first, then each other reading's.
 pub fn reproduced_studies(choice: &str) -> Result<(Vec<Study>, Vec<Reading>), String> {
-    let (origin, text) = embedded::read(Path::new("."), READINGS)?;
+    let (origin, text) = embedded::read_builtin(Path::new(""), READINGS)?;
     let mut readings = load_readings(&origin, &text)?;
     match choice {
         "all" => {}
@@ -51,7 +51,7 @@ pub fn reproduced_studies(choice: &str) -> Result<(Vec<Study>, Vec<Reading>), St
     for reading in &readings {
         let mut swapped = Vec::new();
         for path in REPRODUCED_STUDIES {
-            let study = load_study_under(Path::new("."), path, reading)?;
+            let study = load_builtin_study_under(path, reading)?;
             swapped.extend(study.worlds_swapped.iter().cloned());
             studies.push(study);
         }

@@ -1,6 +1,6 @@
 //! `subsume run ARCH --world WORLD [--trials N] [--steps M] [--seed S] [--set K=V]...`
 
-use crate::inputs::{architecture_of_file, read_text, setup_error};
+use crate::inputs::{architecture_of_file, read_text, setup_error, world_text};
 use crate::output::{check_destinations, print_stdout, write_file};
 use crate::report_text::{run_csv, run_tables};
 use std::path::PathBuf;
@@ -49,8 +49,7 @@ pub struct RunArguments {
 
 pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
     let (plan, profile) = architecture_of_file(&arguments.architecture)?;
-    let world_text = read_text(&arguments.world)?;
-    let world_origin = arguments.world.display().to_string();
+    let (world_origin, world_text) = world_text(&arguments.world)?;
     let tables_origin = arguments.load_tables.as_ref().map(|path| path.display().to_string());
     let tables_text = arguments.load_tables.as_deref().map(read_text).transpose()?;
     // Check every output before the run, so that a long run never ends in a refused write.

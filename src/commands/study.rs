@@ -2,21 +2,17 @@
 
 use crate::commands::studies::{run_studies, StudyOptions};
 use crate::study::file::load_study;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct StudyArguments {
-    /// The study file (`.toml`).
+    /// The study file (`.toml`), or the bare name of a built-in study (`m97`, `mc91`).
     pub file: PathBuf,
     #[command(flatten)]
     pub options: StudyOptions,
 }
 
 pub fn run(arguments: &StudyArguments) -> Result<ExitCode, String> {
-    let path = arguments.file.to_string_lossy().to_string();
-    if !arguments.file.is_file() {
-        return Err(format!("cannot read {path}: no such file"));
-    }
-    run_studies(vec![load_study(Path::new("."), &path)?], &arguments.options, None)
+    run_studies(vec![load_study(&arguments.file)?], &arguments.options, None)
 }

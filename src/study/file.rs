@@ -231,13 +231,15 @@ impl Located<'_> {
 /// Loads and checks a study: every file it names exists and compiles, every override and
 /// measure is valid, tables load only into experiments that can take them. All problems are
 /// gathered; none of them lets a run start.
-pub fn load_study(base: &Path, path: &str) -> Result<Study, String> {
-    load_study_under(base, path, &Reading::as_written())
+pub fn load_study(path: &Path) -> Result<Study, String> {
+    let (origin, text) = embedded::read_named("studies", "toml", path)?;
+    load_study_text(origin, &text, &Reading::as_written())
 }
 
-/// Loads a study under a reading: the reading's overrides and swapped maps in every experiment.
-pub fn load_study_under(base: &Path, path: &str, reading: &Reading) -> Result<Study, String> {
-    let (origin, text) = embedded::read(base, path)?;
+/// Loads a built-in study under a reading: the reading's overrides and swapped maps in every
+/// experiment.
+pub fn load_builtin_study_under(path: &str, reading: &Reading) -> Result<Study, String> {
+    let (origin, text) = embedded::read_builtin(Path::new(""), path)?;
     load_study_text(origin, &text, reading)
 }
 
@@ -296,7 +298,7 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
         {
             worlds_swapped.push(experiment.world.get_ref().clone());
         }
-        match load_experiment(&directory, experiment, &experiments, &located, &mut fingerprint_text, reading) {
+        match load_experiment(&origin, &directory, experiment, &experiments, &located, &mut fingerprint_text, reading) {
             Ok(loaded) => experiments.push(loaded),
             Err(mut errors) => problems.append(&mut errors),
         }
@@ -473,6 +475,7 @@ pub fn measure_names(experiment: &Experiment) -> Vec<String> {
 }
 
 fn load_experiment(
+    origin: &Origin,
     directory: &Path,
     experiment: &ExperimentFile,
     earlier: &[Experiment],
@@ -482,9 +485,9 @@ fn load_experiment(
 ) -> Result<Experiment, Vec<String>> {
     let id = experiment.id.get_ref();
     let mut problems = Vec::new();
-    let architecture = embedded::read(directory, experiment.architecture.get_ref());
+    let architecture = embedded::read_beside(origin, directory, experiment.architecture.get_ref());
     let world_path = reading.worlds.get(experiment.world.get_ref()).unwrap_or(experiment.world.get_ref());
-    let world = embedded::read(directory, world_path);
+    let world = embedded::read_beside(origin, directory, world_path);
     let ((architecture_origin, architecture_text), (world_origin, world_text)) = match (architecture, world) {
         (Ok(architecture), Ok(world)) => (architecture, world),
         (architecture, world) => {
