@@ -92,6 +92,15 @@ pub fn setup_error(problems: &[SetupProblem]) -> String {
     format!("{}; nothing was run", messages.join("\nerror: "))
 }
 
+/// Prints the warnings an experiment's setup drew (its run goes ahead).
+pub fn print_setup_warnings(warnings: &[SetupProblem]) {
+    for warning in warnings {
+        if let SetupProblem::Override { source, diagnostics, .. } = warning {
+            print_diagnostics_of(source, diagnostics);
+        }
+    }
+}
+
 /// Reads a file the user named, as text.
 pub fn read_text(path: &Path) -> Result<String, String> {
     std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))

@@ -34,14 +34,18 @@ fn world_overrides_edit_the_world_file_before_it_is_checked() {
 #[test]
 fn bad_world_and_robot_overrides_are_named_and_reported_together() {
     let found = problems(&["world.contact.model=sideways", "robot.stuck.rule=sometimes", "learner.beta=2"]);
-    // All three at once: the robot's, the plan's (this architecture does not learn) and the world's.
-    assert_eq!(found.len(), 3, "{found:?}");
+    // Both at once, the robot's and the world's; the plan override only draws a warning (this
+    // architecture does not learn), which does not stop a run.
+    assert_eq!(found.len(), 2, "{found:?}");
     assert!(
         found[0].contains("after --set robot.stuck.rule=sometimes") && found[0].contains("until_forward"),
         "{found:?}"
     );
-    assert!(found[1].contains("learner.beta=2"), "{found:?}");
-    assert!(found[2].contains("world.toml after --set world.contact.model=sideways"), "{found:?}");
+    assert!(found[1].contains("world.toml after --set world.contact.model=sideways"), "{found:?}");
+    let warned = setup(&fixed_policy("forward otherwise"), &room(""), &["learner.beta=0.3"], 1, 1).unwrap();
+    assert_eq!(warned.warnings().len(), 1);
+    let found = problems(&["world.contact.model=carried", "world.contact.model=slip"]);
+    assert!(found.iter().any(|problem| problem.contains("set twice")), "{found:?}");
     let found = problems(&["world.arena=5"]);
     assert!(found[0].contains("arena"), "{found:?}");
     let found = problems(&["world.name.first=x"]);

@@ -93,3 +93,18 @@ fn loading_a_world_costs_what_it_stores_not_the_arena_s_area() {
         assert!(started.elapsed().as_secs() < 10, "{name} took {:?} to load", started.elapsed());
     }
 }
+
+#[test]
+fn small_acceptances_found_in_the_attack_are_fixed() {
+    let compile = |text: &str| subsume_dsl::compile(&SourceFile::new("a.arch", text), &ProfileLibrary::default());
+    // `generalize = none` beside clustering says what clustering does anyway: accepted.
+    let clustering =
+        "architecture a {\n robot obelix\n learner { method = clustering(epsilon = 0.01, delta = 0.5, rho = 0.5)\n \
+                      generalize = none }\n behavior b {\n reward { 1 otherwise }\n }\n subsumption { b }\n}\n";
+    assert!(compile(clustering).plan.is_some(), "{:?}", compile(clustering).diagnostics);
+    // An unknown action after `otherwise` is reported, not only the rule's being unreachable.
+    let after = "architecture a {\n robot obelix\n behavior b {\n policy { forward otherwise\n left90 otherwise }\n \
+                 reward { 1 otherwise }\n }\n subsumption { b }\n}\n";
+    let codes: Vec<&str> = compile(after).diagnostics.iter().map(|diagnostic| diagnostic.code.as_str()).collect();
+    assert!(codes.contains(&"E0105"), "{codes:?}");
+}

@@ -1,6 +1,6 @@
 //! `subsume run ARCH --world WORLD [--trials N] [--steps M] [--seed S] [--set K=V]...`
 
-use crate::inputs::{architecture_of_file, read_text, setup_error, world_text};
+use crate::inputs::{architecture_of_file, print_setup_warnings, read_text, setup_error, world_text};
 use crate::output::{check_destinations, print_stdout, write_file};
 use crate::report_text::{run_csv, run_tables};
 use std::path::PathBuf;
@@ -73,6 +73,7 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
         steps: arguments.steps,
     })
     .map_err(|problems| setup_error(&problems))?;
+    print_setup_warnings(experiment.warnings());
     let output =
         experiment.run(arguments.seed, RunOptions { record_trace: arguments.trace.is_some(), reload_tables: None });
     let json = |value: &dyn erased::Json| value.to_json();

@@ -523,7 +523,8 @@ fn load_experiment(
     let learns =
         plan.behaviors.iter().any(|behavior| matches!(behavior.control, subsume_dsl::plan::Control::Learned(_)));
     let mut overrides: Vec<String> = experiment.set.iter().map(|text| text.get_ref().clone()).collect();
-    overrides.extend(reading.overrides_for(learns).cloned());
+    let from_reading: Vec<String> = reading.overrides_for(learns, &overrides).cloned().collect();
+    overrides.extend(from_reading);
     let world_name = world_origin.describe();
     let setup = subsume_runtime::run::Experiment::new(ExperimentSetup {
         plan,

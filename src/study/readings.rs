@@ -44,9 +44,13 @@ impl Reading {
     }
 
     /// The overrides this reading adds to an experiment: its learner ones only where the
-    /// architecture learns.
-    pub fn overrides_for(&self, learns: bool) -> impl Iterator<Item = &String> {
-        self.set.iter().filter(move |text| learns || !text.starts_with("learner."))
+    /// architecture learns, and none for a key the experiment sets itself (an experiment that
+    /// fixes a reading on purpose, as a sensitivity experiment does, keeps it).
+    pub fn overrides_for<'a>(&'a self, learns: bool, own: &'a [String]) -> impl Iterator<Item = &'a String> {
+        let key = |text: &str| text.split_once('=').map_or(text.trim().to_string(), |(key, _)| key.trim().to_string());
+        self.set.iter().filter(move |text| {
+            (learns || !text.starts_with("learner.")) && !own.iter().any(|mine| key(mine) == key(text))
+        })
     }
 }
 
@@ -114,7 +118,9 @@ mod tests {
             set: vec!["learner.spread=all".into(), "world.contact.model=carried".into()],
             worlds: BTreeMap::new(),
         };
-        assert_eq!(reading.overrides_for(true).count(), 2);
-        assert_eq!(reading.overrides_for(false).collect::<Vec<_>>(), vec!["world.contact.model=carried"]);
+        assert_eq!(reading.overrides_for(true, &[]).count(), 2);
+        assert_eq!(reading.overrides_for(false, &[]).collect::<Vec<_>>(), vec!["world.contact.model=carried"]);
+        let own = vec!["learner.spread = existing".to_string()];
+        assert_eq!(reading.overrides_for(true, &own).collect::<Vec<_>>(), vec!["world.contact.model=carried"]);
     }
 }

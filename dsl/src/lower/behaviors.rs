@@ -191,6 +191,8 @@ impl Lowerer {
                     .with_label("unreachable")
                     .with_hint("move it above `otherwise` or remove it"),
                 );
+                // Its action is still checked: a misspelt one is reported too.
+                self.action(&rule.action);
                 continue;
             }
             let action = self.action(&rule.action);

@@ -68,10 +68,13 @@ impl LearnerDraft {
         })
     }
 
+    /// Where a generalisation other than `none` was written: `generalize = none` beside
+    /// clustering says what clustering does anyway, so it is allowed.
     fn generalize_span(&self) -> Option<Span> {
-        self.settings
-            .iter()
-            .find_map(|(setting, span)| matches!(setting, LearnerSetting::Generalize(_)).then_some(*span))
+        self.settings.iter().find_map(|(setting, span)| {
+            matches!(setting, LearnerSetting::Generalize(generalize) if *generalize != Generalize::None)
+                .then_some(*span)
+        })
     }
 }
 

@@ -113,6 +113,8 @@ pub struct Experiment {
     trials: u32,
     steps: u32,
     tables: Option<Arc<TablesFile>>,
+    /// Overrides that drew only warnings: the experiment runs, and the caller shows them.
+    warnings: Vec<SetupProblem>,
 }
 
 /// How one run of an experiment differs from its defaults.
@@ -217,6 +219,18 @@ impl Experiment {
             )));
         }
         let mut plan = setup.plan;
+        // The same key twice would silently keep the last value: refuse it.
+        for (index, text) in setup.overrides.iter().enumerate() {
+            let key =
+                |text: &str| text.split_once('=').map_or(text.trim().to_string(), |(key, _)| key.trim().to_string());
+            if setup.overrides[..index].iter().any(|earlier| key(earlier) == key(text)) {
+                problems.push(SetupProblem::Setting {
+                    index,
+                    text: text.clone(),
+                    message: format!("`{}` is set twice; give it once", key(text)),
+                });
+            }
+        }
         let mut edits = (Vec::new(), Vec::new());
         let mut plan_overrides = Vec::new();
         for (index, text) in setup.overrides.iter().enumerate() {
@@ -235,9 +249,17 @@ impl Experiment {
                 setup.profile
             }
         };
+        let mut warnings = Vec::new();
         for (index, text) in plan_overrides {
             if let Err((source, diagnostics)) = apply_override(&mut plan, text, Some(&profile)) {
-                problems.push(SetupProblem::Override { index, source, diagnostics });
+                // An override that only draws warnings (it sets what nothing uses) runs.
+                let problem = SetupProblem::Override { index, source, diagnostics };
+                if matches!(&problem, SetupProblem::Override { diagnostics, .. } if diagnostics.iter().any(Diagnostic::is_error))
+                {
+                    problems.push(problem);
+                } else {
+                    warnings.push(problem);
+                }
             }
         }
         if let Err(message) = check_overridden_plan(&plan) {
@@ -279,6 +301,7 @@ impl Experiment {
                 trials: setup.trials,
                 steps: setup.steps,
                 tables,
+                warnings,
             }),
             _ => Err(problems),
         }
@@ -339,6 +362,11 @@ impl Experiment {
 
     pub fn steps(&self) -> u32 {
         self.steps
+    }
+
+    /// Overrides that drew only warnings.
+    pub fn warnings(&self) -> &[SetupProblem] {
+        &self.warnings
     }
 
     /// The table file this experiment reloads before every trial, if any.
