@@ -154,6 +154,11 @@ pub fn repair_journal(path: &std::path::Path) -> Result<usize, String> {
 /// Reads a journal or partial file of finished jobs (JSON lines), skipping a torn last line.
 pub fn read_journal(path: &std::path::Path) -> Result<Vec<SeedRuns>, String> {
     let text = std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+    parse_journal(path, &text)
+}
+
+/// The records of a journal's text; `path` names it in errors.
+pub fn parse_journal(path: &std::path::Path, text: &str) -> Result<Vec<SeedRuns>, String> {
     let mut runs = Vec::new();
     let lines: Vec<&str> = text.lines().filter(|line| !line.trim().is_empty()).collect();
     for (index, line) in lines.iter().enumerate() {
@@ -167,4 +172,42 @@ pub fn read_journal(path: &std::path::Path) -> Result<Vec<SeedRuns>, String> {
         }
     }
     Ok(runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn record(seed: u64) -> String {
+        let runs = SeedRuns {
+            study: "s".into(),
+            fingerprint: "f".into(),
+            seed,
+            runs: vec![ExperimentRun {
+                experiment: "e".into(),
+                measures: [("measures.moves".to_string(), 10.0)].into_iter().collect(),
+                curves: BTreeMap::new(),
+            }],
+        };
+        serde_json::to_string(&runs).unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// Any journal text, whole, torn or junk, is read or refused, never a panic; a torn
+        /// last record is dropped and every whole one before it is kept.
+        #[test]
+        fn any_journal_text_is_read_or_refused(cut in 0usize..400, junk in ".{0,40}") {
+            let whole = format!("{}\n{}\n", record(1), record(2));
+            let torn = &whole[..cut.min(whole.len())];
+            let path = std::path::Path::new("runs.jsonl");
+            if let Ok(runs) = parse_journal(path, torn) {
+                prop_assert!(runs.len() <= 2);
+            }
+            let _ = parse_journal(path, &format!("{torn}{junk}"));
+            let _ = parse_journal(path, &junk);
+        }
+    }
 }

@@ -596,3 +596,58 @@ pub fn fingerprint(text: &str) -> String {
         .fold(0xcbf2_9ce4_8422_2325u64, |hash, byte| (hash ^ u64::from(byte)).wrapping_mul(0x0100_0000_01b3));
     format!("{hash:016x}")
 }
+
+#[cfg(test)]
+mod fuzz {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A few random edits of `text` from `seed`: byte changes, cuts and spliced tokens.
+    fn mutate(text: &str, seed: u64) -> String {
+        use rand::{Rng, SeedableRng};
+        const TOKENS: &[&str] = &[
+            "1e39",
+            "nan",
+            "-1",
+            "\"../x\"",
+            "[",
+            "]",
+            "=",
+            "\"",
+            "\n",
+            "[[comparisons]]\n",
+            "expect = \"up\"\n",
+            "\u{feff}",
+        ];
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+        let mut bytes = text.as_bytes().to_vec();
+        for _ in 0..rng.random_range(1..5) {
+            let at = rng.random_range(0..bytes.len().max(1));
+            match rng.random_range(0..3) {
+                0 if at < bytes.len() => bytes[at] = rng.random(),
+                1 => {
+                    let end = (at + rng.random_range(1..60)).min(bytes.len());
+                    bytes.drain(at.min(end)..end);
+                }
+                _ => {
+                    let token = TOKENS[rng.random_range(0..TOKENS.len())];
+                    let at = at.min(bytes.len());
+                    bytes.splice(at..at, token.bytes());
+                }
+            }
+        }
+        String::from_utf8_lossy(&bytes).into_owned()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 60, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// A mutated shipped study loads or is refused with a message, never a panic.
+        #[test]
+        fn mutated_studies_load_or_are_refused(seed in any::<u64>(), which in 0usize..2) {
+            let path = ["studies/mc91.toml", "studies/m97.toml"][which];
+            let (origin, text) = embedded::read_builtin(Path::new(""), path).unwrap();
+            let _ = load_study_text(origin, &mutate(&text, seed), &Reading::as_written());
+        }
+    }
+}
