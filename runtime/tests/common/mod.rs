@@ -1,4 +1,5 @@
-//! Helpers shared by the runtime's integration tests.
+//! Helpers shared by the runtime's integration tests. Each test binary uses some of them.
+#![allow(dead_code)]
 
 use subsume_dsl::robot::ProfileLibrary;
 use subsume_dsl::source::SourceFile;
@@ -46,7 +47,6 @@ pub fn setup(
 }
 
 /// The text of a shipped file, from the workspace root.
-#[allow(dead_code)]
 pub fn shipped(path: &str) -> String {
     std::fs::read_to_string(format!("{}/../{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()
 }
