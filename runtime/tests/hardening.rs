@@ -108,3 +108,28 @@ fn small_acceptances_found_in_the_attack_are_fixed() {
     let codes: Vec<&str> = compile(after).diagnostics.iter().map(|diagnostic| diagnostic.code.as_str()).collect();
     assert!(codes.contains(&"E0105"), "{codes:?}");
 }
+
+#[test]
+fn world_errors_name_line_column_and_the_right_field_in_plain_words() {
+    let good = original();
+    for (broken, expected) in [
+        (good.replace("height = 120.0\n", ""), "broken.toml:13:1: field `arena.height`: missing field `height`"),
+        (
+            good.replace("heading = \"random\"", "heading = \"north\""),
+            "field `start.heading`: expected degrees from -360 to 360, or \"random\"",
+        ),
+        (good.replace("center = [72.0, 48.0]", "center = [300.0, 48.0]"), "field `boxes[0].center`"),
+        (good.replace("width = 144.0", "width = -1.0"), "broken.toml:14:1: field `arena.width`"),
+    ] {
+        let message = World::from_toml("broken.toml", &broken, &body()).unwrap_err().to_string();
+        assert!(message.contains(expected), "{message}\nshould contain\n{expected}");
+        assert!(!message.contains("untagged"), "{message}");
+    }
+    // A validation error is placed on the line of its key.
+    let message =
+        World::from_toml("broken.toml", &good.replace("center = [72.0, 48.0]", "center = [300.0, 48.0]"), &body())
+            .unwrap_err()
+            .to_string();
+    let line: usize = message.split(':').nth(1).unwrap().parse().unwrap();
+    assert!(good.lines().nth(line - 1).unwrap().contains("center = [72.0, 48.0]"), "{message}");
+}

@@ -185,14 +185,20 @@ pub struct WorldError {
     pub(crate) file: String,
     pub(crate) field: String,
     pub(crate) message: String,
+    /// Line and column (from 1) of the field in the file, where it can be found.
+    pub(crate) at: Option<(usize, usize)>,
 }
 
 impl std::fmt::Display for WorldError {
     fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.at {
+            Some((line, column)) => write!(formatter, "{}:{line}:{column}", self.file)?,
+            None => write!(formatter, "{}", self.file)?,
+        }
         if self.field.is_empty() {
-            write!(formatter, "{}: {}", self.file, self.message)
+            write!(formatter, ": {}", self.message)
         } else {
-            write!(formatter, "{}: field `{}`: {}", self.file, self.field, self.message)
+            write!(formatter, ": field `{}`: {}", self.field, self.message)
         }
     }
 }
@@ -250,18 +256,42 @@ impl World {
             file: file.clone(),
             field: String::new(),
             message: error.to_string(),
+            at: None,
         })?;
         World::from_toml(&file, &text, body)
     }
 
     /// Parses and checks a world. `file` names the source in errors.
     pub fn from_toml(file: &str, text: &str, body: &RobotBody) -> Result<World, WorldError> {
-        let parsed: WorldFile = toml::from_str(text).map_err(|error| WorldError {
-            file: file.to_string(),
-            field: error.span().map(|span| field_at(text, span.start)).unwrap_or_default(),
-            message: error.message().to_string(),
+        let parsed: WorldFile = toml::from_str(text).map_err(|error| {
+            let message = plain_message(error.message());
+            // A missing field is reported at its table, named as the field that is missing.
+            let missing = message.strip_prefix("missing field `").and_then(|rest| rest.split('`').next());
+            let field = match (error.span(), missing) {
+                (Some(span), Some(name)) => {
+                    // The span covers the table that lacks the field: name it from its header.
+                    let rest = text.get(span.start..).unwrap_or_default().trim_start();
+                    match rest.strip_prefix('[').map(|header| header.trim_start_matches('[')) {
+                        Some(header) => {
+                            format!("{}.{name}", header.split(']').next().unwrap_or_default().trim())
+                        }
+                        None => name.to_string(),
+                    }
+                }
+                (Some(span), None) => field_at(text, span.start),
+                (None, _) => String::new(),
+            };
+            WorldError {
+                file: file.to_string(),
+                field,
+                message,
+                at: error.span().map(|span| line_column(text, span.start)),
+            }
         })?;
-        World::from_file(file, &parsed, body)
+        World::from_file(file, &parsed, body).map_err(|mut error| {
+            error.at = locate(text, &error.field);
+            error
+        })
     }
 
     /// Checks a world given as a TOML document (a world file with `--set world.KEY=VALUE`
@@ -270,13 +300,14 @@ impl World {
         let parsed: WorldFile = document.try_into().map_err(|error: toml::de::Error| WorldError {
             file: file.to_string(),
             field: String::new(),
-            message: error.message().to_string(),
+            message: plain_message(error.message()),
+            at: None,
         })?;
         World::from_file(file, &parsed, body)
     }
 
     pub(crate) fn from_file(file: &str, world: &WorldFile, body: &RobotBody) -> Result<World, WorldError> {
-        let fail = |field: String, message: String| WorldError { file: file.to_string(), field, message };
+        let fail = |field: String, message: String| WorldError { file: file.to_string(), field, message, at: None };
         let scale = world.units.inches();
         // Lengths are used as f32 inches: from a hundredth of an inch (the skin kept between
         // surfaces) to 1e6 in, so that none rounds to zero or overflows.
@@ -618,6 +649,67 @@ pub(crate) fn overlaps_disk(rectangle: &Aabb, disk: &Ball, disk_pose: &Isometry<
     let cuboid = Cuboid::new(half.map(|h| (h - 1e-4).max(h * 0.5)));
     let pose = Isometry::translation(center.x, center.y);
     parry2d::query::intersection_test(disk_pose, disk, &pose, &cuboid).unwrap_or(false)
+}
+
+/// serde's words for the two untagged choices of a world file, said as the file's author would.
+fn plain_message(message: &str) -> String {
+    if message.contains("untagged enum HeadingFile") {
+        "expected degrees from -360 to 360, or \"random\"".into()
+    } else if message.contains("untagged enum LayoutFile") {
+        "expected a whole number (one layout) or \"per_run\"".into()
+    } else {
+        message.to_string()
+    }
+}
+
+/// Line and column (from 1) of a byte offset.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |last| last.chars().count()) + 1;
+    (line, column)
+}
+
+/// Where a field (`arena.width`, `obstacles[2].center`, `coverage_cell`) is written in a
+/// world file: the line and column of its key, found by walking the file's tables.
+fn locate(text: &str, field: &str) -> Option<(usize, usize)> {
+    if field.is_empty() {
+        return None;
+    }
+    // `obstacles[2].center` -> table `obstacles`, its third occurrence, key `center`.
+    let (table, key) = match field.rsplit_once('.') {
+        Some((table, key)) => (table.to_string(), key.to_string()),
+        None => (String::new(), field.to_string()),
+    };
+    let (table_name, wanted) = match table.split_once('[') {
+        Some((name, rest)) => (name.to_string(), rest.trim_end_matches(']').parse::<usize>().ok()),
+        None => (table.clone(), None),
+    };
+    let mut current = String::new();
+    let mut occurrences: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    let mut current_occurrence = 0;
+    for (index, line) in text.lines().enumerate() {
+        let trimmed = line.trim_start();
+        if let Some(header) = trimmed.strip_prefix("[[") {
+            current = header.split("]]").next().unwrap_or_default().trim().to_string();
+            let count = occurrences.entry(current.clone()).or_insert(0);
+            current_occurrence = *count;
+            *count += 1;
+            continue;
+        }
+        if let Some(header) = trimmed.strip_prefix('[') {
+            current = header.split(']').next().unwrap_or_default().trim().to_string();
+            current_occurrence = 0;
+            continue;
+        }
+        let in_table = current == table_name && wanted.is_none_or(|wanted| wanted == current_occurrence);
+        let name = trimmed.split('=').next().unwrap_or_default().trim();
+        if in_table && name == key && trimmed.contains('=') {
+            return Some((index + 1, line.len() - trimmed.len() + 1));
+        }
+    }
+    // A field of a table that is not written (a whole table missing): at the table header.
+    None
 }
 
 /// The dotted key whose value starts nearest before `offset`, for naming a field in a TOML error.
