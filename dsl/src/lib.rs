@@ -52,12 +52,29 @@ pub fn compile(source: &SourceFile, profiles: &ProfileLibrary) -> Compiled {
     Compiled { plan: ok.then_some(plan), profile: profile.filter(|_| ok), diagnostics }
 }
 
+/// A file's text as the grammar reads it: without a leading byte-order mark, and with old Mac
+/// (CR-only) line endings made newlines, so that positions in diagnostics match what an
+/// editor shows. CRLF is left as it is (the grammar reads it).
+fn normalise_text(text: &str) -> String {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut normal = String::with_capacity(text.len());
+    let mut characters = text.chars().peekable();
+    while let Some(character) = characters.next() {
+        if character == '\r' && characters.peek() != Some(&'\n') {
+            normal.push('\n');
+        } else {
+            normal.push(character);
+        }
+    }
+    normal
+}
+
 /// Compiles raw bytes, as read from a file: text that is not UTF-8 is one diagnostic. Returns
 /// the source as it should be shown in diagnostics.
 pub fn compile_bytes(name: &str, bytes: &[u8], profiles: &ProfileLibrary) -> (SourceFile, Compiled) {
     match std::str::from_utf8(bytes) {
         Ok(text) => {
-            let source = SourceFile::new(name, text);
+            let source = SourceFile::new(name, normalise_text(text));
             let compiled = compile(&source, profiles);
             (source, compiled)
         }

@@ -133,3 +133,13 @@ fn world_errors_name_line_column_and_the_right_field_in_plain_words() {
     let line: usize = message.split(':').nth(1).unwrap().parse().unwrap();
     assert!(good.lines().nth(line - 1).unwrap().contains("center = [72.0, 48.0]"), "{message}");
 }
+
+#[test]
+fn a_byte_order_mark_or_old_mac_line_endings_compile_like_the_plain_file() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../architectures/obelix3.arch")).unwrap();
+    let plain = subsume_dsl::compile_bytes("a.arch", text.as_bytes(), &ProfileLibrary::default()).1.plan.unwrap();
+    for variant in [format!("\u{feff}{text}"), text.replace('\n', "\r"), text.replace('\n', "\r\n")] {
+        let (_, compiled) = subsume_dsl::compile_bytes("a.arch", variant.as_bytes(), &ProfileLibrary::default());
+        assert_eq!(compiled.plan.as_ref(), Some(&plain), "{:?}", compiled.diagnostics);
+    }
+}
