@@ -143,3 +143,57 @@ fn a_byte_order_mark_or_old_mac_line_endings_compile_like_the_plain_file() {
         assert_eq!(compiled.plan.as_ref(), Some(&plain), "{:?}", compiled.diagnostics);
     }
 }
+
+#[test]
+fn table_files_out_of_bounds_are_refused() {
+    use subsume_runtime::run::experiment::{ExperimentSetup, NamedText};
+    use subsume_runtime::run::Experiment;
+    let architecture =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../architectures/obelix3_clustering.arch"))
+            .unwrap();
+    let world = original();
+    let compiled = subsume_dsl::compile(&SourceFile::new("c.arch", architecture.as_str()), &ProfileLibrary::default());
+    let (plan, profile) = (compiled.plan.unwrap(), compiled.profile.unwrap());
+    let setup = |tables: &str| {
+        Experiment::new(ExperimentSetup {
+            plan: plan.clone(),
+            profile: profile.clone(),
+            world: NamedText { origin: "w.toml", text: &world },
+            overrides: &[],
+            tables: Some(NamedText { origin: "t.json", text: tables }),
+            trials: 1,
+            steps: 5,
+        })
+        .err()
+        .map(|problems| problems.iter().map(ToString::to_string).collect::<Vec<_>>().join("; "))
+        .unwrap_or_default()
+    };
+    let fresh = setup("");
+    assert!(fresh.contains("t.json"), "{fresh}");
+    let bits = serde_json::to_string(&plan.state_bits).unwrap();
+    let cluster =
+        format!("{{\"probabilities\": {:?}, \"value\": 1.0, \"count\": 1.0}}", vec![0.5f32; plan.state_bits.len()]);
+    let many = vec![cluster.as_str(); 300].join(", ");
+    let behaviors = |clusters: &str| {
+        ["finder", "pusher", "unwedger"]
+            .iter()
+            .map(|name| {
+                format!(
+                    "{{\"name\": \"{name}\", \"encoding\": \"clusters\", \"actions\": 5, \"clusters\": [{clusters}]}}"
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let file = |version: u32, clusters: &str| {
+        format!(
+            "{{\"format\": \"subsume-tables\", \"version\": {version}, \"architecture\": \"obelix3_clustering\", \
+             \"robot\": \"obelix\", \"state_bits\": {bits}, \"behaviors\": [{}]}}",
+            behaviors(clusters)
+        )
+    };
+    assert!(setup(&file(0, "[]")).contains("version 0"), "{}", setup(&file(0, "[]")));
+    let refused = setup(&file(1, &format!("[{many}]")));
+    assert!(refused.contains("300 clusters"), "{refused}");
+    assert_eq!(setup(&file(1, &format!("[{cluster}]"))), "", "a well-formed file loads");
+}

@@ -1,7 +1,7 @@
 //! Table files: the learned tables of an architecture's behaviors, versioned, with the state
 //! encoding and behaviors they belong to, so that they are never loaded into the wrong robot.
 
-use crate::learn::clustering::Cluster;
+use crate::learn::clustering::{Cluster, MAX_CLUSTERS};
 use crate::learn::codec::StateCodec;
 use crate::learn::learner::{LearnedValues, TableEncoding};
 use crate::run::agent::Agent;
@@ -162,6 +162,11 @@ impl TablesFile {
                      upgrade subsume"
                 ))
             }
+            Some(0) => {
+                return Err(format!(
+                    "{origin}: table format version 0 does not exist (this subsume writes {TABLES_VERSION})"
+                ))
+            }
             Some(_) => {}
             None => return Err(format!("{origin}: field `version` is missing or not a number")),
         }
@@ -205,6 +210,17 @@ impl TablesFile {
             };
             if behavior.clusters.len() > behavior.actions || behavior.clusters.iter().flatten().any(bad_cluster) {
                 return Err(format!("{origin}: behavior `{}` has a malformed cluster", behavior.name));
+            }
+            if let Some(many) = behavior.clusters.iter().map(Vec::len).find(|count| *count > MAX_CLUSTERS) {
+                return Err(format!(
+                    "{origin}: behavior `{}` has {many} clusters for one action; a learner keeps at most {MAX_CLUSTERS}",
+                    behavior.name
+                ));
+            }
+            let mut keys: Vec<u32> = behavior.rows.iter().map(|(key, _)| *key).collect();
+            keys.sort_unstable();
+            if keys.windows(2).any(|pair| pair[0] == pair[1]) {
+                return Err(format!("{origin}: behavior `{}` lists one state's row twice", behavior.name));
             }
         }
         Ok(())
