@@ -15,7 +15,7 @@ use crate::study::stats::{
     interquartile_estimate, performance_profile, Estimate, Paired, Verdict, DEFAULT_MIN_PAIRS, DEFAULT_RELATIVE_MARGIN,
 };
 use crate::study::summary::{summarise, ComparisonResult, StudySummary};
-use crate::study::write::format_estimate;
+use crate::study::write::{csv_field, format_estimate};
 use serde::Serialize;
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -492,12 +492,4 @@ fn world_name_of(text: &str) -> String {
         .ok()
         .and_then(|table| table.get("name").and_then(|name| name.as_str()).map(str::to_string))
         .unwrap_or_else(|| "world".into())
-}
-
-fn csv_field(text: &str) -> String {
-    if text.contains([',', '"', '\n']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
-    } else {
-        text.to_string()
-    }
 }

@@ -5,6 +5,7 @@
 use crate::embedded::Origin;
 use serde::Deserialize;
 use std::collections::BTreeMap;
+use subsume_runtime::run::experiment::override_key;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -47,9 +48,9 @@ impl Reading {
     /// architecture learns, and none for a key the experiment sets itself (an experiment that
     /// fixes a reading on purpose, as a sensitivity experiment does, keeps it).
     pub fn overrides_for<'a>(&'a self, learns: bool, own: &'a [String]) -> impl Iterator<Item = &'a String> {
-        let key = |text: &str| text.split_once('=').map_or(text.trim().to_string(), |(key, _)| key.trim().to_string());
         self.set.iter().filter(move |text| {
-            (learns || !text.starts_with("learner.")) && !own.iter().any(|mine| key(mine) == key(text))
+            (learns || !text.starts_with("learner."))
+                && !own.iter().any(|mine| override_key(mine) == override_key(text))
         })
     }
 }

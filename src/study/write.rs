@@ -198,17 +198,20 @@ pub fn csv(summaries: &[StudySummary]) -> String {
     out
 }
 
+/// A CSV field, quoted when it holds a comma, a quote or a newline.
+pub fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
 /// Long CSV of the comparisons: one row per study, comparison and paired seed, with the
 /// comparison's verdict repeated, so that a reader can recompute every statistic.
 pub fn comparisons_csv(summaries: &[StudySummary]) -> String {
     let mut out = String::from("study,claim,measure,relative_to,a,b,expect,verdict,holds,seed,a_value,b_value\n");
-    let field = |text: &str| {
-        if text.contains([',', '"', '\n']) {
-            format!("\"{}\"", text.replace('"', "\"\""))
-        } else {
-            text.to_string()
-        }
-    };
+    let field = csv_field;
     for summary in summaries {
         for result in &summary.comparisons {
             let comparison = &result.comparison;

@@ -231,9 +231,10 @@ impl Learner {
     /// Learns from one move: the one-step update with structural spread, then, with `percolate
     /// = own`, percolation of the new values back over the behavior's previous `backup` moves
     /// (each replayed as a plain one-step update, newest first, so a reward reaches `backup`
-    /// moves into the past). Returns the update's temporal-difference error, which the agent
-    /// carries to other behaviors' moves under `percolate = across`.
-    pub(crate) fn learn(&mut self, codec: &StateCodec, transition: Transition) -> f32 {
+    /// moves into the past). Under `percolate = across` with a backup depth, returns the
+    /// update's temporal-difference error, which the agent carries to other behaviors' moves;
+    /// otherwise `None`, and the error is not computed (it costs a lookup every step).
+    pub(crate) fn learn(&mut self, codec: &StateCodec, transition: Transition) -> Option<f32> {
         let (beta, gamma) = (self.settings.beta as f32, self.settings.gamma as f32);
         // Table keys are computed once per move and kept with it for the percolation replays.
         let keyed = match &self.model {
@@ -244,9 +245,10 @@ impl Learner {
             },
             Model::Clusters(_) => Keyed { transition, state_key: None, next_key: None },
         };
-        let error = self.target(&keyed, gamma) - self.value(codec, &keyed);
-        self.update(codec, keyed, beta, gamma, true);
         let depth = self.settings.backup as usize;
+        let across = depth > 0 && self.settings.percolate == Percolate::Across;
+        let error = across.then(|| self.target(&keyed, gamma) - self.value(codec, &keyed));
+        self.update(codec, keyed, beta, gamma, true);
         if depth > 0 && self.settings.percolate == Percolate::Own {
             for index in (0..self.recent.len).rev() {
                 let earlier = self.recent.moves[index];

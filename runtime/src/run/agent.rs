@@ -191,9 +191,8 @@ impl Agent {
         let mut across = None;
         if let (Controller::Learned(learner), Some(reward)) = (&mut self.behaviors[behavior].controller, reward) {
             let transition = Transition { state: next.before, action: decision.action, reward, next: next.now };
-            let error = learner.learn(&self.codec, transition);
-            let settings = &learner.settings;
-            if settings.percolate == Percolate::Across && settings.backup > 0 {
+            if let Some(error) = learner.learn(&self.codec, transition) {
+                let settings = &learner.settings;
                 across = Some((error, settings.beta as f32, settings.gamma as f32, settings.backup as usize));
             }
         }

@@ -143,6 +143,11 @@ impl RunOutput {
     }
 }
 
+/// The key an override `KEY=VALUE` sets, trimmed: two overrides of one key set the same thing.
+pub fn override_key(text: &str) -> &str {
+    text.split_once('=').map_or(text, |(key, _)| key).trim()
+}
+
 /// The profile with `--set robot.KEY=VALUE` edits, checked as a profile file would be, and
 /// required to keep the state encoding and actions the plan was compiled against.
 fn edited_profile(
