@@ -77,6 +77,21 @@ pub fn read_beside(origin: &Origin, base: &Path, path: &str) -> Result<(Origin, 
     }
 }
 
+/// A file a study names: a bare name (`obelix3`, `original`) is the shipped file of that name
+/// in `folder`, as on the command line; a path is read beside the study (see [`read_beside`]).
+pub fn read_beside_named(
+    origin: &Origin,
+    base: &Path,
+    (folder, extension): (&str, &str),
+    path: &str,
+) -> Result<(Origin, String), String> {
+    if crate::inputs::is_bare_name(Path::new(path)) {
+        read_named(folder, extension, Path::new(path))
+    } else {
+        read_beside(origin, base, path)
+    }
+}
+
 /// A file the user named: a path (with a `/` or an extension) is read from disk; a bare name
 /// (`obelix3`, `original`, `m97`) is the shipped file of that name in `folder`.
 pub fn read_named(folder: &str, extension: &str, given: &Path) -> Result<(Origin, String), String> {

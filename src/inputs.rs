@@ -86,6 +86,10 @@ pub fn setup_error(problems: &[SetupProblem]) -> String {
                 print_diagnostics_of(source, diagnostics);
                 messages.push(format!("--set {} is not valid", source.text));
             }
+            SetupProblem::World(problems) => {
+                crate::say!("{}\n", problems.render(stderr_colour()));
+                messages.push(format!("world {} is not valid", problems.source.name));
+            }
             other => messages.push(other.to_string()),
         }
     }
@@ -121,5 +125,8 @@ pub fn load_world(
     body: &subsume_runtime::sim::body::RobotBody,
 ) -> Result<subsume_runtime::sim::world::World, String> {
     let (origin, text) = world_text(path)?;
-    subsume_runtime::sim::world::World::from_toml(&origin, &text, body).map_err(|error| error.to_string())
+    subsume_runtime::sim::world::World::from_toml(&origin, &text, body).map_err(|problems| {
+        crate::say!("{}\n", problems.render(stderr_colour()));
+        format!("world {origin} is not valid")
+    })
 }

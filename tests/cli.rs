@@ -172,9 +172,20 @@ fn tables_round_trip_and_refuse_the_wrong_architecture() {
     let output = run(&["--load-tables", path_str(&truncated)]);
     assert!(text(&output).contains("corrupt or truncated"), "{}", text(&output));
     let newer = directory.join("newer.json");
-    std::fs::write(&newer, full.replacen("\"version\": 1", "\"version\": 99", 1)).unwrap();
+    assert!(full.contains("\"version\": 2"), "{full}");
+    std::fs::write(&newer, full.replacen("\"version\": 2", "\"version\": 99", 1)).unwrap();
     let output = run(&["--load-tables", path_str(&newer)]);
     assert!(text(&output).contains("newer than this subsume reads"), "{}", text(&output));
+    // One changed digit in a learned value is refused by the checksum, not loaded.
+    let at = full.find("\"rows\"").unwrap();
+    let digit = at + full[at..].find(|c: char| c.is_ascii_digit() && c != '0').unwrap();
+    let mut flipped = full.clone().into_bytes();
+    flipped[digit] = if flipped[digit] == b'9' { b'8' } else { flipped[digit] + 1 };
+    let flipped_path = directory.join("flipped.json");
+    std::fs::write(&flipped_path, flipped).unwrap();
+    let output = run(&["--load-tables", path_str(&flipped_path)]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(text(&output).contains("checksum does not match"), "{}", text(&output));
 }
 
 #[test]

@@ -139,6 +139,12 @@ fn a_torn_journal_line_is_dropped_and_reported_on_resume() {
     let lines = std::fs::read_to_string(&journal).unwrap();
     assert_eq!(lines.lines().count(), 4, "{lines}");
     assert!(lines.ends_with('\n'));
+    // An edited study does not reuse the runs of the old one, and says so.
+    std::fs::write(&study, small_study().replacen("steps = ", "steps = 1", 1)).unwrap();
+    let output = run("4", true);
+    assert!(output.status.success(), "{}", text(&output));
+    assert!(text(&output).contains("4 of 4 seed runs"), "{}", text(&output));
+    assert!(text(&output).contains("they are run again"), "{}", text(&output));
 }
 
 #[test]
@@ -261,4 +267,54 @@ fn a_given_path_is_read_from_disk_or_is_an_error_and_bare_names_are_built_in() {
     let output = run_in(&["study", path_str(&study), "--seeds", "1", "--out", path_str(&elsewhere.join("out"))]);
     assert_eq!(output.status.code(), Some(1), "{}", text(&output));
     assert!(text(&output).contains("cannot read"), "{}", text(&output));
+}
+
+/// A world file with several faults: every one is shown at once, each under its line and
+/// column, as the language's diagnostics are; a third coordinate is an error, not dropped.
+#[test]
+fn every_problem_of_a_world_file_is_shown_at_its_line_and_column() {
+    let directory = scratch("world-problems", true);
+    let original = std::fs::read_to_string(workspace().join("worlds/original.toml")).unwrap();
+    let broken = original
+        .replacen("box_size = ", "box_size = -", 1)
+        .replacen("coverage_cell = ", "coverage_cell = 1e40 # ", 1)
+        .replacen("[arena]\nwidth = ", "[arena]\nwidth = 1e-50 # ", 1);
+    let world = directory.join("broken.toml");
+    std::fs::write(&world, &broken).unwrap();
+    let output = subsume(&["run", "obelix3", "--world", path_str(&world)]);
+    assert_eq!(output.status.code(), Some(1));
+    let shown = text(&output);
+    let line_of = |key: &str| broken.lines().position(|line| line.starts_with(key)).unwrap() + 1;
+    for (key, column) in [("box_size", 12), ("coverage_cell", 17), ("width", 9)] {
+        let place = format!("broken.toml:{}:{column}", line_of(key));
+        assert!(shown.contains(&place), "{place} missing from:\n{shown}");
+    }
+    assert!(shown.contains("found 1e40"), "{shown}");
+    assert!(shown.contains("in `arena.width`"), "{shown}");
+
+    let three = original.replacen("position = [", "position = [1.0, ", 1);
+    std::fs::write(&world, three).unwrap();
+    let output = subsume(&["run", "obelix3", "--world", path_str(&world)]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(text(&output).contains("expected two numbers, [x, y]; found 3 numbers"), "{}", text(&output));
+    assert!(text(&output).contains("in `start.position`"), "{}", text(&output));
+}
+
+/// A robot profile with several faults reports each, naming its field and line.
+#[test]
+fn every_problem_of_a_robot_profile_is_reported() {
+    let directory = scratch("profile-problems", true);
+    std::fs::create_dir_all(directory.join("robots")).unwrap();
+    let profile = std::fs::read_to_string(workspace().join("robots/obelix.toml")).unwrap();
+    let broken = profile.replacen("radius_in = ", "radius_in = -", 1).replacen("cone_deg = ", "cone_deg = 1e39 # ", 1);
+    std::fs::write(directory.join("robots/obelix.toml"), &broken).unwrap();
+    let architecture = directory.join("a.arch");
+    std::fs::copy(workspace().join("architectures/obelix3.arch"), &architecture).unwrap();
+    let output = subsume(&["check", path_str(&architecture)]);
+    assert_eq!(output.status.code(), Some(1));
+    let shown = text(&output);
+    assert!(shown.contains("field `body.radius_in`"), "{shown}");
+    assert!(shown.contains("field `sonar.cone_deg`: expected a number from 0.001 to 179, found 1e39"), "{shown}");
+    let line = broken.lines().position(|line| line.starts_with("cone_deg")).unwrap() + 1;
+    assert!(shown.contains(&format!("obelix.toml:{line}:")), "{shown}");
 }

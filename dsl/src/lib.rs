@@ -8,6 +8,7 @@
 pub mod ast;
 pub mod diagnostic;
 pub mod emit;
+pub mod file_problems;
 pub mod lower;
 pub mod overrides;
 pub mod parse;

@@ -3,6 +3,8 @@
 //! The compiler checks names against a profile, the simulator reads its geometry and the
 //! learner its state encoding. A profile is plain data; nothing here knows the language.
 
+use crate::file_problems::{written_number, FieldProblem, FileProblems};
+use crate::source::SourceFile;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -114,21 +116,6 @@ pub enum BitClass {
     Other,
 }
 
-/// A profile that could not be read: which file, and what is wrong in it.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ProfileError {
-    pub origin: String,
-    pub message: String,
-}
-
-impl std::fmt::Display for ProfileError {
-    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(formatter, "robot profile {}: {}", self.origin, self.message)
-    }
-}
-
-impl std::error::Error for ProfileError {}
-
 /// The most state bits a table key can hold (it is a `u32`, and bit sets are `u32` masks).
 pub const MAX_STATE_BITS: usize = 30;
 
@@ -143,123 +130,154 @@ pub const MAX_REDUCED_BITS: usize = 12;
 pub const MAX_LENGTH_IN: f64 = 10_000.0;
 
 impl RobotProfile {
-    /// Reads and checks a profile. `origin` names the file in any error.
-    pub fn from_toml(origin: &str, text: &str) -> Result<RobotProfile, ProfileError> {
+    /// Reads and checks a profile, gathering every problem. `origin` names the file in errors.
+    pub fn from_toml(origin: &str, text: &str) -> Result<RobotProfile, FileProblems> {
+        let source = SourceFile::new(origin, text);
         let profile: RobotProfile = toml::from_str(text)
-            .map_err(|error| ProfileError { origin: origin.to_string(), message: error.to_string() })?;
-        profile.check().map_err(|message| ProfileError { origin: origin.to_string(), message })?;
-        Ok(profile)
+            .map_err(|error| FileProblems::from_toml_error(source.clone(), &error, &str::to_string))?;
+        let problems = profile.check();
+        if problems.is_empty() {
+            Ok(profile)
+        } else {
+            Err(FileProblems::new(source, problems))
+        }
     }
 
     /// Checks a profile given as a TOML document (a profile with `--set robot.KEY=VALUE`
-    /// edits applied). `origin` names it in any error.
-    pub fn from_document(origin: &str, document: toml::Table) -> Result<RobotProfile, ProfileError> {
-        let profile: RobotProfile = document.try_into().map_err(|error: toml::de::Error| ProfileError {
-            origin: origin.to_string(),
-            message: error.message().to_string(),
-        })?;
-        profile.check().map_err(|message| ProfileError { origin: origin.to_string(), message })?;
-        Ok(profile)
+    /// edits applied). `origin` names it in errors, which name fields only.
+    pub fn from_document(origin: &str, document: toml::Table) -> Result<RobotProfile, FileProblems> {
+        let source = SourceFile::new(origin, "");
+        let profile: RobotProfile = document
+            .try_into()
+            .map_err(|error: toml::de::Error| FileProblems::from_toml_error(source.clone(), &error, &str::to_string))?;
+        let problems = profile.check();
+        if problems.is_empty() {
+            Ok(profile)
+        } else {
+            Err(FileProblems::new(source, problems))
+        }
     }
 
-    fn check(&self) -> Result<(), String> {
+    /// Every problem of a parsed profile: the numbers one by one, then the structure they
+    /// make. The state-space checks run only on a sound structure, since they count with it.
+    fn check(&self) -> Vec<FieldProblem> {
+        let mut problems = Vec::new();
         // Every number is used as an f32: it must be finite there, and inside a range that keeps
         // the geometry meaningful.
-        let bounded = |field: &str, value: f64, low: f64, high: f64| {
-            if value.is_finite() && (value as f32).is_finite() && value >= low && value <= high {
-                Ok(())
-            } else {
-                Err(format!("field `{field}` must be a number from {low} to {high}, found {value}"))
+        let mut bounded = |field: String, value: f64, low: f64, high: f64| {
+            if !(value.is_finite() && (value as f32).is_finite() && value >= low && value <= high) {
+                problems.push(FieldProblem::new(
+                    field,
+                    format!("expected a number from {low} to {high}, found {}", written_number(value)),
+                ));
             }
         };
-        let positive = |field: &str, value: f64, high: f64| {
-            bounded(field, value, 0.0, high)?;
-            if (value as f32) > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("field `{field}` must be a positive number, found {value}"))
-            }
-        };
-        positive("body.radius_in", self.body.radius_in, MAX_LENGTH_IN)?;
-        positive("sonar.cone_deg", self.sonar.cone_deg, 179.0)?;
-        positive("bump.range_in", self.bump.range_in, MAX_LENGTH_IN)?;
-        positive("bump.half_angle_deg", self.bump.half_angle_deg, 90.0)?;
-        if self.actions.is_empty() || self.actions.len() > 8 {
-            return Err("field `actions` must list between 1 and 8 actions".into());
-        }
+        bounded("body.radius_in".into(), self.body.radius_in, 1e-3, MAX_LENGTH_IN);
+        bounded("sonar.cone_deg".into(), self.sonar.cone_deg, 1e-3, 179.0);
+        bounded("bump.range_in".into(), self.bump.range_in, 1e-3, MAX_LENGTH_IN);
+        bounded("bump.half_angle_deg".into(), self.bump.half_angle_deg, 1e-3, 90.0);
         for (index, action) in self.actions.iter().enumerate() {
-            bounded(&format!("actions[{index}].forward_in"), action.forward_in, 0.0, MAX_LENGTH_IN)?;
-            bounded(&format!("actions[{index}].turn_deg"), action.turn_deg, -360.0, 360.0)?;
+            bounded(format!("actions[{index}].forward_in"), action.forward_in, 0.0, MAX_LENGTH_IN);
+            bounded(format!("actions[{index}].turn_deg"), action.turn_deg, -360.0, 360.0);
         }
         for (index, unit) in self.sonar.units.iter().enumerate() {
-            bounded(&format!("sonar.units[{index}].mount_deg"), unit.mount_deg, -360.0, 360.0)?;
-            bounded(&format!("sonar.units[{index}].facing_deg"), unit.facing_deg, -360.0, 360.0)?;
+            bounded(format!("sonar.units[{index}].mount_deg"), unit.mount_deg, -360.0, 360.0);
+            bounded(format!("sonar.units[{index}].facing_deg"), unit.facing_deg, -360.0, 360.0);
         }
         for (index, bin) in self.sonar.bins.iter().enumerate() {
-            bounded(&format!("sonar.bins[{index}].min_in"), bin.min_in, 0.0, MAX_LENGTH_IN)?;
-            bounded(&format!("sonar.bins[{index}].max_in"), bin.max_in, 0.0, MAX_LENGTH_IN)?;
+            bounded(format!("sonar.bins[{index}].min_in"), bin.min_in, 0.0, MAX_LENGTH_IN);
+            bounded(format!("sonar.bins[{index}].max_in"), bin.max_in, 0.0, MAX_LENGTH_IN);
         }
-        let mut names: Vec<&str> = Vec::new();
+        let mut fail = |field: &str, message: String| problems.push(FieldProblem::new(field, message));
+        if self.actions.is_empty() || self.actions.len() > 8 {
+            fail("actions", format!("expected 1 to 8 actions, found {}", self.actions.len()));
+        }
         for (index, action) in self.actions.iter().enumerate() {
-            if names.contains(&action.name.as_str()) {
-                return Err(format!("field `actions[{index}].name`: `{}` names two actions", action.name));
+            if let Some(first) = self.actions[..index].iter().position(|earlier| earlier.name == action.name) {
+                fail(
+                    &format!("actions[{index}].name"),
+                    format!("`{}` already names actions[{first}]; give every action its own name", action.name),
+                );
             }
-            names.push(&action.name);
-        }
-        if self.dense_state_count_checked().is_none_or(|count| count > MAX_DENSE_STATES) {
-            return Err(format!(
-                "the sonar layout ({} units of {} bins) gives more than {MAX_DENSE_STATES} reachable states; \
-                 use fewer units or bins",
-                self.sonar.units.len(),
-                self.sonar.bins.len()
-            ));
-        }
-        if self.reduced_bits.len() > MAX_REDUCED_BITS {
-            return Err(format!(
-                "field `reduced_bits` lists {} bits; weighted Hamming takes at most {MAX_REDUCED_BITS}",
-                self.reduced_bits.len()
-            ));
         }
         if self.action_index(&self.forward_action).is_none() {
-            return Err(format!("field `forward_action` names `{}`, which is not in `actions`", self.forward_action));
+            let names: Vec<&str> = self.actions.iter().map(|action| action.name.as_str()).collect();
+            fail(
+                "forward_action",
+                format!("`{}` is not one of the actions ({})", self.forward_action, names.join(", ")),
+            );
         }
-        if self.sonar.bins.is_empty() || self.sonar.units.is_empty() {
-            return Err("fields `sonar.bins` and `sonar.units` must not be empty".into());
+        if self.sonar.units.is_empty() {
+            fail("sonar.units", "list at least one sonar unit".into());
         }
-        if self.sonar.bins.len() > 8 {
-            return Err("field `sonar.bins` may list at most 8 bins".into());
+        if self.sonar.bins.is_empty() || self.sonar.bins.len() > 8 {
+            fail("sonar.bins", format!("expected 1 to 8 bins, found {}", self.sonar.bins.len()));
         }
         let mut previous_max = 0.0;
         for (index, bin) in self.sonar.bins.iter().enumerate() {
-            if !(bin.min_in >= previous_max && bin.max_in > bin.min_in && bin.max_in.is_finite()) {
-                return Err(format!(
-                    "field `sonar.bins[{index}]` must follow the previous bin and have min_in < max_in"
-                ));
+            if !(bin.min_in >= previous_max && bin.max_in > bin.min_in) {
+                fail(
+                    &format!("sonar.bins[{index}]"),
+                    format!(
+                        "a bin must start at or after the previous one's end ({previous_max} in) and have min_in < max_in"
+                    ),
+                );
             }
             previous_max = bin.max_in;
         }
-        if self.state_bit_count() > MAX_STATE_BITS {
-            return Err(format!(
-                "the profile has {} state bits; at most {MAX_STATE_BITS} fit a table key",
-                self.state_bit_count()
-            ));
-        }
         for (group, units) in &self.sonar.groups {
             if let Some(unit) = units.iter().find(|unit| **unit >= self.sonar.units.len()) {
-                return Err(format!(
-                    "field `sonar.groups.{group}` names unit {unit}, but there are {} units",
-                    self.sonar.units.len()
-                ));
+                fail(
+                    &format!("sonar.groups.{group}"),
+                    format!(
+                        "names unit {unit}, but there are {} units (0 to {})",
+                        self.sonar.units.len(),
+                        self.sonar.units.len().saturating_sub(1)
+                    ),
+                );
             }
+        }
+        if self.reduced_bits.len() > MAX_REDUCED_BITS {
+            fail(
+                "reduced_bits",
+                format!("lists {} bits; weighted Hamming takes at most {MAX_REDUCED_BITS}", self.reduced_bits.len()),
+            );
+        }
+        if !problems.is_empty() {
+            return problems;
+        }
+        if self.dense_state_count_checked().is_none_or(|count| count > MAX_DENSE_STATES) {
+            problems.push(FieldProblem::new(
+                "sonar.units",
+                format!(
+                    "{} units of {} bins give more than {MAX_DENSE_STATES} reachable states; use fewer units or bins",
+                    self.sonar.units.len(),
+                    self.sonar.bins.len()
+                ),
+            ));
+        } else if self.state_bit_count() > MAX_STATE_BITS {
+            problems.push(FieldProblem::new(
+                "sonar.units",
+                format!(
+                    "the profile has {} state bits; at most {MAX_STATE_BITS} fit a table key",
+                    self.state_bit_count()
+                ),
+            ));
         }
         for (index, reduced) in self.reduced_bits.iter().enumerate() {
             for bit in &reduced.bits {
                 if self.bit_index(bit).is_none() {
-                    return Err(format!("field `reduced_bits[{index}].bits` names `{bit}`, which is no state bit"));
+                    problems.push(FieldProblem::new(
+                        format!("reduced_bits[{index}].bits"),
+                        format!(
+                            "`{bit}` is no state bit (they are `s0.{}` .. `bump`, `stuck`)",
+                            self.sonar.bins[0].name
+                        ),
+                    ));
                 }
             }
         }
-        Ok(())
+        problems
     }
 
     /// Raw state bits: one per unit and bin (unit-major), then BUMP, then STUCK.
@@ -382,7 +400,7 @@ impl ProfileLibrary {
     }
 
     /// `Ok(None)` when no profile of that name exists anywhere; `Err` when one exists but is broken.
-    pub fn find(&self, name: &str) -> Result<Option<RobotProfile>, ProfileError> {
+    pub fn find(&self, name: &str) -> Result<Option<RobotProfile>, FileProblems> {
         if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
             return Ok(None);
         }
@@ -419,10 +437,10 @@ impl ProfileLibrary {
     }
 }
 
-fn load_profile_file(path: &Path) -> Result<RobotProfile, ProfileError> {
+fn load_profile_file(path: &Path) -> Result<RobotProfile, FileProblems> {
     let origin = path.display().to_string();
     let text = std::fs::read_to_string(path)
-        .map_err(|error| ProfileError { origin: origin.clone(), message: error.to_string() })?;
+        .map_err(|error| FileProblems::whole_file(&origin, format!("cannot read it: {error}")))?;
     RobotProfile::from_toml(&origin, &text)
 }
 

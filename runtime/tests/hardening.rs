@@ -42,7 +42,7 @@ fn profile_numbers_and_sizes_are_bounded() {
         (good.replace("radius_in = 6.0", "radius_in = 1e-50"), "body.radius_in"),
         (good.replace("cone_deg = 20.0", "cone_deg = nan"), "sonar.cone_deg"),
         (good.replace("mount_deg = -112.0", "mount_deg = nan"), "mount_deg"),
-        (good.replace("name = \"right45\"", "name = \"left45\""), "names two actions"),
+        (good.replace("name = \"right45\"", "name = \"left45\""), "already names actions[3]"),
         (one_bin, "reachable states"),
         (format!("{good}\n{sixteen_reduced}"), "reduced_bits"),
     ] {
@@ -119,7 +119,7 @@ fn world_errors_name_line_column_and_the_right_field_in_plain_words() {
             "field `start.heading`: expected degrees from -360 to 360, or \"random\"",
         ),
         (good.replace("center = [72.0, 48.0]", "center = [300.0, 48.0]"), "field `boxes[0].center`"),
-        (good.replace("width = 144.0", "width = -1.0"), "broken.toml:14:1: field `arena.width`"),
+        (good.replace("width = 144.0", "width = -1.0"), "broken.toml:14:9: field `arena.width`"),
     ] {
         let message = World::from_toml("broken.toml", &broken, &body()).unwrap_err().to_string();
         assert!(message.contains(expected), "{message}\nshould contain\n{expected}");

@@ -109,7 +109,23 @@ pub fn run_studies(
         }
     }
     let mut done: Vec<SeedRuns> = if options.resume && journal.exists() { read_journal(&journal)? } else { Vec::new() };
-    done.retain(|runs| studies.iter().any(|study| study.name == runs.study && study.fingerprint == runs.fingerprint));
+    let journaled = done.len();
+    let current =
+        |runs: &SeedRuns| studies.iter().any(|study| study.name == runs.study && study.fingerprint == runs.fingerprint);
+    let mut stale: Vec<String> = done.iter().filter(|runs| !current(runs)).map(|runs| runs.study.clone()).collect();
+    done.retain(current);
+    if !stale.is_empty() {
+        stale.sort();
+        stale.dedup();
+        // An edited study (or an edited file it names) makes different runs: they are not mixed.
+        crate::say!(
+            "resuming: {} of {journaled} seed runs in {} were made by another version of {} (a study file, \
+             architecture, world or robot profile changed since); they are run again",
+            journaled - done.len(),
+            journal.display(),
+            stale.join(", ")
+        );
+    }
     let jobs: Vec<(usize, u64)> = jobs_for(&studies, options.seeds, options.shard)
         .into_iter()
         .filter(|(study, seed)| !done.iter().any(|runs| runs.study == studies[*study].name && runs.seed == *seed))

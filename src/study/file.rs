@@ -3,12 +3,14 @@
 //! pictures to draw. Everything is checked before any run starts; errors name file and line.
 
 use crate::embedded::{self, Origin};
-use crate::inputs::{print_diagnostics, profile_library_for};
+use crate::inputs::{profile_library_for, stderr_colour};
 use crate::study::readings::Reading;
 use crate::study::stats::{Verdict, DEFAULT_MIN_PAIRS};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
-use subsume_dsl::source::SourceFile;
+use subsume_dsl::diagnostic::render;
+use subsume_dsl::file_problems::{FieldProblem, FileProblems};
+use subsume_dsl::source::{SourceFile, Span};
 use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, SetupProblem};
 use subsume_runtime::run::measure_info::{measure_info, Direction};
 use subsume_runtime::run::report::RunReport;
@@ -214,18 +216,13 @@ pub struct Bars {
     pub experiments: Vec<String>,
 }
 
-/// Where in the study file a value was written, as `path:line:col`.
-struct Located<'a> {
-    origin: &'a str,
-    text: &'a str,
+/// A problem placed where in the study file its value was written.
+fn problem_at<T>(spanned: &Spanned<T>, message: String) -> FieldProblem {
+    problem_spanning(spanned.span(), message)
 }
 
-impl Located<'_> {
-    fn at<T>(&self, spanned: &Spanned<T>) -> String {
-        let source = SourceFile::new(self.origin, self.text);
-        let (line, column) = source.line_column(spanned.span().start);
-        format!("{}:{line}:{column}", self.origin)
-    }
+fn problem_spanning(span: std::ops::Range<usize>, message: String) -> FieldProblem {
+    FieldProblem { span: Some(Span::new(span.start, span.end)), ..FieldProblem::new("", message) }
 }
 
 /// Loads and checks a study: every file it names exists and compiles, every override and
@@ -233,64 +230,93 @@ impl Located<'_> {
 /// gathered; none of them lets a run start.
 pub fn load_study(path: &Path) -> Result<Study, String> {
     let (origin, text) = embedded::read_named("studies", "toml", path)?;
-    load_study_text(origin, &text, &Reading::as_written())
+    load_study_text(origin, &text, &Reading::as_written()).map_err(StudyProblems::shown)
+}
+
+/// Why a study cannot run: every problem, rendered as diagnostics (of the study file and of
+/// the architectures and worlds it names), and a one-line summary.
+#[derive(Debug, Clone)]
+pub struct StudyProblems {
+    pub rendered: String,
+    pub summary: String,
+}
+
+impl StudyProblems {
+    fn new(summary: String) -> StudyProblems {
+        StudyProblems { rendered: String::new(), summary }
+    }
+
+    /// Prints the rendered problems to standard error and gives the summary, for a command
+    /// to report as its error.
+    pub fn shown(self) -> String {
+        if !self.rendered.is_empty() {
+            crate::say!("{}", self.rendered.trim_end());
+            crate::say!("");
+        }
+        self.summary
+    }
 }
 
 /// Loads a built-in study under a reading: the reading's overrides and swapped maps in every
 /// experiment.
 pub fn load_builtin_study_under(path: &str, reading: &Reading) -> Result<Study, String> {
     let (origin, text) = embedded::read_builtin(Path::new(""), path)?;
-    load_study_text(origin, &text, reading)
+    load_study_text(origin, &text, reading).map_err(StudyProblems::shown)
 }
 
 /// Checks a study given as text; paths in it are relative to the origin's directory.
-pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<Study, String> {
+pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<Study, StudyProblems> {
     let text = text.to_string();
     let origin_name = origin.describe();
     let parsed: StudyFile = toml::from_str(&text).map_err(|error| {
-        let location = error
-            .span()
-            .map(|span| {
-                let (line, column) = SourceFile::new(&origin_name, &text).line_column(span.start);
-                format!("{origin_name}:{line}:{column}")
-            })
-            .unwrap_or_else(|| origin_name.clone());
-        format!("{location}: {}", error.message())
+        let problems =
+            FileProblems::from_toml_error(SourceFile::new(&origin_name, text.as_str()), &error, &str::to_string);
+        StudyProblems {
+            rendered: problems.render(stderr_colour()),
+            summary: format!("{origin_name} is not a valid study (shown above); nothing was run"),
+        }
     })?;
-    let located = Located { origin: &origin_name, text: &text };
     let directory = match &origin {
         Origin::Disk(path) => path.parent().map(Path::to_path_buf).unwrap_or_default(),
         Origin::Builtin(name) => Path::new(name).parent().map(Path::to_path_buf).unwrap_or_default(),
     };
-    let mut problems: Vec<String> = Vec::new();
+    let mut problems: Vec<FieldProblem> = Vec::new();
     // Names become file and folder names of the report: they may not reach outside it.
     if !is_file_name(parsed.name.get_ref()) {
-        problems.push(format!(
-            "{}: study name `{}` must be letters, digits, `-`, `_` or `.`, not starting with `.`",
-            located.at(&parsed.name),
-            parsed.name.get_ref()
+        problems.push(problem_at(
+            &parsed.name,
+            format!(
+                "study name `{}` must be letters, digits, `-`, `_` or `.`, not starting with `.`",
+                parsed.name.get_ref()
+            ),
         ));
     }
     for experiment in &parsed.experiments {
         if !is_file_name(experiment.id.get_ref()) {
-            problems.push(format!(
-                "{}: experiment id `{}` must be letters, digits, `-`, `_` or `.`, not starting with `.`",
-                located.at(&experiment.id),
-                experiment.id.get_ref()
+            problems.push(problem_at(
+                &experiment.id,
+                format!(
+                    "experiment id `{}` must be letters, digits, `-`, `_` or `.`, not starting with `.`",
+                    experiment.id.get_ref()
+                ),
             ));
         }
     }
     let mut fingerprint_text = text.clone();
     if !reading.is_default() {
         // A reading changes what every experiment runs: its runs are never mixed with another's.
-        fingerprint_text.push_str(&serde_json::to_string(reading).map_err(|error| error.to_string())?);
+        fingerprint_text
+            .push_str(&serde_json::to_string(reading).map_err(|error| StudyProblems::new(error.to_string()))?);
     }
     let mut worlds_swapped = Vec::new();
     let mut experiments: Vec<Experiment> = Vec::new();
+    let mut failed: Vec<String> = Vec::new();
+    // Diagnostics of the files the study names, shown before the study's own problems.
+    let mut shown = String::new();
     for experiment in &parsed.experiments {
         let id = experiment.id.get_ref().clone();
         if experiments.iter().any(|earlier| earlier.id == id) {
-            problems.push(format!("{}: experiment `{id}` is defined twice", located.at(&experiment.id)));
+            problems.push(problem_at(&experiment.id, format!("experiment `{id}` is defined twice")));
             continue;
         }
         if reading.worlds.contains_key(experiment.world.get_ref())
@@ -298,31 +324,40 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
         {
             worlds_swapped.push(experiment.world.get_ref().clone());
         }
-        match load_experiment(&origin, &directory, experiment, &experiments, &located, &mut fingerprint_text, reading) {
+        match load_experiment(
+            &origin,
+            &directory,
+            experiment,
+            (&experiments, &failed),
+            (&mut fingerprint_text, &mut shown),
+            reading,
+        ) {
             Ok(loaded) => experiments.push(loaded),
-            Err(mut errors) => problems.append(&mut errors),
+            Err(mut errors) => {
+                problems.append(&mut errors);
+                failed.push(id);
+            }
         }
     }
     let ids: Vec<&str> = experiments.iter().map(|experiment| experiment.id.as_str()).collect();
-    let find = |name: &Spanned<String>, problems: &mut Vec<String>| -> Option<usize> {
+    // An experiment that failed to load is already reported; what names it is not reported again.
+    let find = |name: &Spanned<String>, problems: &mut Vec<FieldProblem>| -> Option<usize> {
         let found = ids.iter().position(|id| *id == name.get_ref());
-        if found.is_none() {
+        if found.is_none() && !failed.contains(name.get_ref()) {
             let hint = subsume_dsl::suggest::did_you_mean(name.get_ref(), ids.iter().copied())
                 .map_or(String::new(), |hint| format!("; {hint}"));
-            problems.push(format!("{}: no experiment `{}`{hint}", located.at(name), name.get_ref()));
+            problems.push(problem_at(name, format!("no experiment `{}`{hint}", name.get_ref())));
         }
         found
     };
-    let check_measure = |experiment: usize, measure: &Spanned<String>, problems: &mut Vec<String>| {
+    let check_measure = |experiment: usize, measure: &Spanned<String>, problems: &mut Vec<FieldProblem>| {
         let names = measure_names(&experiments[experiment]);
         if !names.iter().any(|name| name == measure.get_ref()) {
             let hint = subsume_dsl::suggest::did_you_mean(measure.get_ref(), names.iter().map(String::as_str))
                 .map_or(String::new(), |hint| format!("; {hint}"));
-            problems.push(format!(
-                "{}: experiment `{}` has no measure `{}`{hint}",
-                located.at(measure),
-                experiments[experiment].id,
-                measure.get_ref()
+            problems.push(problem_at(
+                measure,
+                format!("experiment `{}` has no measure `{}`{hint}", experiments[experiment].id, measure.get_ref()),
             ));
         }
     };
@@ -355,25 +390,29 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
             let expect = *comparison.expect.get_ref();
             let directional = matches!(expect, Expectation::ABetter | Expectation::BBetter);
             if directional && direction == Direction::Neither {
-                problems.push(format!(
-                    "{}: `{}` has no better direction{}; expect `a_higher` or `a_lower` instead",
-                    located.at(&comparison.expect),
-                    comparison.measure.get_ref(),
-                    if comparison.relative_to.is_some() { " once taken relative to another measure" } else { "" }
+                problems.push(problem_at(
+                    &comparison.expect,
+                    format!(
+                        "`{}` has no better direction{}; expect `a_higher` or `a_lower` instead",
+                        comparison.measure.get_ref(),
+                        if comparison.relative_to.is_some() { " once taken relative to another measure" } else { "" }
+                    ),
                 ));
             }
             if matches!(expect, Expectation::AHigher | Expectation::ALower) && direction != Direction::Neither {
-                problems.push(format!(
-                    "{}: `{}` has a better direction; expect `a_better` or `b_better` instead",
-                    located.at(&comparison.expect),
-                    comparison.measure.get_ref()
+                problems.push(problem_at(
+                    &comparison.expect,
+                    format!(
+                        "`{}` has a better direction; expect `a_better` or `b_better` instead",
+                        comparison.measure.get_ref()
+                    ),
                 ));
             }
             if let Some(margin) = comparison.margin {
                 if !(margin.is_finite() && margin > 0.0) {
-                    problems.push(format!(
-                        "{}: `margin` must be a positive number, found {margin}",
-                        located.at(&comparison.expect)
+                    problems.push(problem_at(
+                        &comparison.expect,
+                        format!("`margin` must be a positive number, found {margin}"),
                     ));
                 }
             }
@@ -400,11 +439,9 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
                 .iter()
                 .any(|behavior| &behavior.name == curve.behavior.get_ref())
             {
-                problems.push(format!(
-                    "{}: experiment `{}` has no behavior `{}`",
-                    located.at(&curve.behavior),
-                    experiments[*index].id,
-                    curve.behavior.get_ref()
+                problems.push(problem_at(
+                    &curve.behavior,
+                    format!("experiment `{}` has no behavior `{}`", experiments[*index].id, curve.behavior.get_ref()),
                 ));
             }
         }
@@ -429,7 +466,13 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
     }
     let trajectories = parsed.trajectories.iter().filter_map(|id| find(id, &mut problems)).collect();
     if !problems.is_empty() {
-        return Err(format!("{origin_name} is not a valid study; nothing was run:\n  {}", problems.join("\n  ")));
+        let count = problems.len();
+        shown.push_str(&FileProblems::new(SourceFile::new(&origin_name, text), problems).render(stderr_colour()));
+        let plural = if count == 1 { "problem" } else { "problems" };
+        return Err(StudyProblems {
+            rendered: shown,
+            summary: format!("{origin_name} is not a valid study ({count} {plural}, shown above); nothing was run"),
+        });
     }
     Ok(Study {
         name: if reading.is_default() {
@@ -478,24 +521,24 @@ fn load_experiment(
     origin: &Origin,
     directory: &Path,
     experiment: &ExperimentFile,
-    earlier: &[Experiment],
-    located: &Located,
-    fingerprint_text: &mut String,
+    (earlier, failed): (&[Experiment], &[String]),
+    (fingerprint_text, shown): (&mut String, &mut String),
     reading: &Reading,
-) -> Result<Experiment, Vec<String>> {
+) -> Result<Experiment, Vec<FieldProblem>> {
     let id = experiment.id.get_ref();
     let mut problems = Vec::new();
-    let architecture = embedded::read_beside(origin, directory, experiment.architecture.get_ref());
+    let architecture =
+        embedded::read_beside_named(origin, directory, ("architectures", "arch"), experiment.architecture.get_ref());
     let world_path = reading.worlds.get(experiment.world.get_ref()).unwrap_or(experiment.world.get_ref());
-    let world = embedded::read_beside(origin, directory, world_path);
+    let world = embedded::read_beside_named(origin, directory, ("worlds", "toml"), world_path);
     let ((architecture_origin, architecture_text), (world_origin, world_text)) = match (architecture, world) {
         (Ok(architecture), Ok(world)) => (architecture, world),
         (architecture, world) => {
             if let Err(error) = architecture {
-                problems.push(format!("{}: {error}", located.at(&experiment.architecture)));
+                problems.push(problem_at(&experiment.architecture, error.to_string()));
             }
             if let Err(error) = world {
-                problems.push(format!("{}: {error}", located.at(&experiment.world)));
+                problems.push(problem_at(&experiment.world, error.to_string()));
             }
             return Err(problems);
         }
@@ -510,16 +553,19 @@ fn load_experiment(
     let (source, compiled) =
         subsume_dsl::compile_bytes(&architecture_origin.describe(), architecture_text.as_bytes(), &library);
     let (Some(plan), Some(profile)) = (compiled.plan.clone(), compiled.profile.clone()) else {
-        print_diagnostics(&source, &compiled);
-        problems.push(format!(
-            "{}: {} has errors (shown above)",
-            located.at(&experiment.architecture),
-            architecture_origin.describe()
+        for diagnostic in &compiled.diagnostics {
+            shown.push_str(&render(diagnostic, &source, stderr_colour()));
+            shown.push_str("\n\n");
+        }
+        problems.push(problem_at(
+            &experiment.architecture,
+            format!("{} has errors (shown above)", architecture_origin.describe()),
         ));
         return Err(problems);
     };
     // The profile's canonical JSON: stable bytes whatever file or built-in copy it came from.
-    fingerprint_text.push_str(&serde_json::to_string(&profile).map_err(|error| vec![error.to_string()])?);
+    fingerprint_text
+        .push_str(&serde_json::to_string(&profile).map_err(|error| vec![FieldProblem::new("", error.to_string())])?);
     let learns =
         plan.behaviors.iter().any(|behavior| matches!(behavior.control, subsume_dsl::plan::Control::Learned(_)));
     let mut overrides: Vec<String> = experiment.set.iter().map(|text| text.get_ref().clone()).collect();
@@ -539,21 +585,29 @@ fn load_experiment(
         Ok(setup) => setup,
         Err(setup_problems) => {
             for problem in setup_problems {
-                let at = match &problem {
-                    SetupProblem::Protocol(_) => located.at(&experiment.trials),
+                let written_at = match &problem {
+                    SetupProblem::Protocol(_) => experiment.trials.span(),
                     SetupProblem::Override { index, .. } | SetupProblem::Setting { index, .. } => {
-                        match experiment.set.get(*index) {
-                            Some(written) => located.at(written),
-                            // An override the reading added, not the file.
-                            None => format!("{} (reading `{}`)", located.at(&experiment.id), reading.id),
-                        }
+                        // An override a reading added is not in the file: it is placed at the id.
+                        experiment.set.get(*index).map_or(experiment.id.span(), Spanned::span)
                     }
-                    SetupProblem::Plan(_) | SetupProblem::Robot(_) | SetupProblem::Tables(_) => {
-                        located.at(&experiment.id)
-                    }
-                    SetupProblem::World(_) => located.at(&experiment.world),
+                    SetupProblem::Plan(_) | SetupProblem::Robot(_) | SetupProblem::Tables(_) => experiment.id.span(),
+                    SetupProblem::World(_) => experiment.world.span(),
                 };
-                problems.push(format!("{at}: experiment `{id}`: {problem}"));
+                let message = match &problem {
+                    SetupProblem::World(world_problems) => {
+                        shown.push_str(&world_problems.render(stderr_colour()));
+                        shown.push_str("\n\n");
+                        format!("experiment `{id}`: world {} is not valid (shown above)", world_problems.source.name)
+                    }
+                    SetupProblem::Override { index, .. } | SetupProblem::Setting { index, .. }
+                        if experiment.set.get(*index).is_none() =>
+                    {
+                        format!("experiment `{id}`: {problem} (an override of reading `{}`)", reading.id)
+                    }
+                    _ => format!("experiment `{id}`: {problem}"),
+                };
+                problems.push(problem_spanning(written_at, message));
             }
             return Err(problems);
         }
@@ -561,18 +615,22 @@ fn load_experiment(
     let load_tables_from = match &experiment.load_tables_from {
         None => None,
         Some(source) => match earlier.iter().position(|earlier| earlier.id == *source.get_ref()) {
+            // That experiment failed to load, and is reported already.
+            None if failed.contains(source.get_ref()) => None,
             None => {
-                problems.push(format!(
-                    "{}: `load_tables_from` names `{}`, which is not an experiment defined above this one",
-                    located.at(source),
-                    source.get_ref()
+                problems.push(problem_at(
+                    source,
+                    format!(
+                        "`load_tables_from` names `{}`, which is not an experiment defined above this one",
+                        source.get_ref()
+                    ),
                 ));
                 None
             }
             Some(index) => {
                 let origin = format!("tables of `{}`", source.get_ref());
                 if let Err(error) = setup.accepts_layout(&earlier[index].setup.table_layout(), &origin) {
-                    problems.push(format!("{}: {error}", located.at(source)));
+                    problems.push(problem_at(source, error.to_string()));
                 }
                 Some(index)
             }

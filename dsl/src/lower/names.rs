@@ -41,15 +41,19 @@ impl Lowerer {
                         .with_hint(hint),
                 );
             }
-            Err(error) => self.error(
-                Diagnostic::new(
+            Err(problems) => {
+                // One hint per problem of the profile, each naming its file, line and field.
+                let mut diagnostic = Diagnostic::new(
                     Code::UnknownRobot,
                     robot.span,
                     format!("the profile of robot `{}` cannot be read", robot.text),
                 )
-                .with_label("broken robot profile")
-                .with_hint(error.to_string()),
-            ),
+                .with_label("broken robot profile");
+                for line in problems.to_string().lines() {
+                    diagnostic = diagnostic.with_hint(line);
+                }
+                self.error(diagnostic)
+            }
         }
     }
 

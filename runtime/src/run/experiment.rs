@@ -15,6 +15,7 @@ use crate::sim::world::World;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use subsume_dsl::diagnostic::Diagnostic;
+use subsume_dsl::file_problems::FileProblems;
 use subsume_dsl::overrides::{apply_override, check_overridden_plan};
 use subsume_dsl::plan::Plan;
 use subsume_dsl::robot::RobotProfile;
@@ -78,7 +79,8 @@ pub enum SetupProblem {
     Plan(String),
     /// The robot profile after its overrides is not valid, or no longer fits the plan.
     Robot(String),
-    World(String),
+    /// The world file, or the world after its overrides, is not valid: every problem found.
+    World(FileProblems),
     Tables(String),
 }
 
@@ -89,8 +91,8 @@ impl std::fmt::Display for SetupProblem {
             SetupProblem::Protocol(message)
             | SetupProblem::Robot(message)
             | SetupProblem::Plan(message)
-            | SetupProblem::World(message)
             | SetupProblem::Tables(message) => write!(formatter, "{message}"),
+            SetupProblem::World(problems) => write!(formatter, "{problems}"),
             SetupProblem::Override { source, diagnostics, .. } => {
                 let messages: Vec<String> = diagnostics
                     .iter()
@@ -192,11 +194,11 @@ fn edited_world(
     edits: &[(usize, &String, &str)],
     body: &RobotBody,
     problems: &mut Vec<SetupProblem>,
-) -> Result<Option<World>, String> {
+) -> Result<Option<World>, FileProblems> {
     let mut document: toml::Table = match toml::from_str(world.text) {
         Ok(document) => document,
         // The file itself is broken: report it as the file would be reported.
-        Err(_) => return World::from_toml(world.origin, world.text, body).map(Some).map_err(|error| error.to_string()),
+        Err(_) => return World::from_toml(world.origin, world.text, body).map(Some),
     };
     let before = problems.len();
     for (index, text, edit) in edits {
@@ -209,7 +211,7 @@ fn edited_world(
     }
     let listed: Vec<String> = edits.iter().map(|(_, text, _)| format!("--set {text}")).collect();
     let origin = format!("{} after {}", world.origin, listed.join(" "));
-    World::from_document(&origin, document, body).map(Some).map_err(|error| error.to_string())
+    World::from_document(&origin, document, body).map(Some)
 }
 
 impl Experiment {
@@ -273,12 +275,12 @@ impl Experiment {
         let body = RobotBody::from_profile(&profile);
         let codec = StateCodec::from_profile(&profile);
         let world = if world_edits.is_empty() {
-            World::from_toml(setup.world.origin, setup.world.text, &body).map(Some).map_err(|error| error.to_string())
+            World::from_toml(setup.world.origin, setup.world.text, &body).map(Some)
         } else {
             edited_world(setup.world, &world_edits, &body, &mut problems)
         };
-        let world = world.unwrap_or_else(|message| {
-            problems.push(SetupProblem::World(message));
+        let world = world.unwrap_or_else(|found| {
+            problems.push(SetupProblem::World(found));
             None
         });
         let tables = match setup.tables {

@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 use subsume_dsl::plan::{Control, Plan};
 
 pub(crate) const TABLES_FORMAT: &str = "subsume-tables";
-pub(crate) const TABLES_VERSION: u32 = 1;
+/// Version 2 added `checksum`; version 1 files (without one) still load.
+pub(crate) const TABLES_VERSION: u32 = 2;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -21,6 +22,10 @@ pub struct TablesFile {
     /// The raw state bits, by name, in the order the keys encode them.
     pub state_bits: Vec<String>,
     pub behaviors: Vec<BehaviorTables>,
+    /// CRC-32 of the file's content without this field, so that a changed value (a flipped
+    /// bit on disk, a hand edit) is refused rather than loaded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checksum: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -84,9 +89,26 @@ impl TableLayout {
     /// same kind of table and as many actions. Learner rates may differ.
     pub(crate) fn check_accepts(&self, tables: &TableLayout, origin: &str) -> Result<(), String> {
         if tables.robot != self.robot || tables.state_bits != self.state_bits {
+            let first_difference = tables
+                .state_bits
+                .iter()
+                .zip(&self.state_bits)
+                .position(|(theirs, ours)| theirs != ours)
+                .map(|bit| {
+                    format!(
+                        "; state bit {bit} is `{}` in the tables and `{}` here",
+                        tables.state_bits[bit], self.state_bits[bit]
+                    )
+                })
+                .unwrap_or_default();
             return Err(format!(
-                "{origin}: these tables are for robot `{}` with another state encoding; the architecture uses `{}`",
-                tables.robot, self.robot
+                "{origin}: these tables were learned with robot `{}`'s encoding of {} state bits, but architecture \
+                 `{}` runs robot `{}` with {} state bits{first_difference}; learn the tables again with this robot",
+                tables.robot,
+                tables.state_bits.len(),
+                self.architecture,
+                self.robot,
+                self.state_bits.len()
             ));
         }
         if tables.behaviors != self.behaviors {
@@ -143,7 +165,25 @@ impl TablesFile {
             robot: agent.robot.clone(),
             state_bits: agent.state_bits.clone(),
             behaviors,
+            checksum: None,
         }
+        .signed()
+    }
+
+    /// These tables with their checksum set.
+    fn signed(mut self) -> TablesFile {
+        self.checksum = None;
+        self.checksum = Some(self.content_checksum());
+        self
+    }
+
+    /// The checksum of everything but the checksum itself: CRC-32 of the compact JSON, which
+    /// serde writes the same way for the same values (floats print as their shortest
+    /// round-trip form).
+    fn content_checksum(&self) -> String {
+        let unsigned = TablesFile { checksum: None, ..self.clone() };
+        let text = serde_json::to_string(&unsigned).unwrap_or_default();
+        format!("crc32:{:08x}", crc32fast::hash(text.as_bytes()))
     }
 
     /// Reads a table file, with a clear message for another format, a newer version, or a
@@ -170,7 +210,23 @@ impl TablesFile {
             Some(_) => {}
             None => return Err(format!("{origin}: field `version` is missing or not a number")),
         }
-        serde_json::from_value(header).map_err(|error| format!("{origin}: {error}"))
+        let tables: TablesFile = serde_json::from_value(header).map_err(|error| format!("{origin}: {error}"))?;
+        if tables.version >= 2 {
+            let expected = tables.content_checksum();
+            match &tables.checksum {
+                None => {
+                    return Err(format!("{origin}: field `checksum` is missing; the file is damaged or was edited"))
+                }
+                Some(found) if *found != expected => {
+                    return Err(format!(
+                        "{origin}: the checksum does not match the content ({found} written, {expected} computed); \
+                         the file was damaged or edited after it was saved; save the tables again"
+                    ))
+                }
+                Some(_) => {}
+            }
+        }
+        Ok(tables)
     }
 
     /// How these tables are laid out, to compare with a run's [`TableLayout`].
@@ -250,5 +306,31 @@ impl TablesFile {
             };
             learner.import(&values);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn layout(robot: &str, bits: &[&str]) -> TableLayout {
+        TableLayout {
+            architecture: "a".into(),
+            robot: robot.into(),
+            state_bits: bits.iter().map(|bit| bit.to_string()).collect(),
+            actions: 5,
+            behaviors: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn another_state_encoding_is_described_by_its_first_difference() {
+        let ours = layout("obelix", &["s0.near", "s0.far", "bump", "stuck"]);
+        let theirs = layout("obelix", &["s0.near", "s0.mid", "s0.far", "bump", "stuck"]);
+        let message = ours.check_accepts(&theirs, "t.json").unwrap_err();
+        assert!(message.contains("5 state bits"), "{message}");
+        assert!(message.contains("with 4 state bits"), "{message}");
+        assert!(message.contains("state bit 1 is `s0.mid` in the tables and `s0.far` here"), "{message}");
+        assert!(ours.check_accepts(&ours.clone(), "t.json").is_ok());
     }
 }

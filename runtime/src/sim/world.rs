@@ -9,8 +9,10 @@ use crate::sim::spatial_index::SpatialIndex;
 use parry2d::bounding_volume::{Aabb, BoundingVolume};
 use parry2d::math::Isometry;
 use parry2d::shape::{Ball, Cuboid};
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
+use subsume_dsl::file_problems::{written_number, FieldProblem, FileProblems};
+use subsume_dsl::source::SourceFile;
 
 /// The world file as written. Lengths are in `units`; angles in degrees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -59,6 +61,16 @@ impl Units {
             Units::M => 100.0 / 2.54,
         }
     }
+
+    /// The unit as written in a file.
+    pub(crate) fn word(self) -> &'static str {
+        match self {
+            Units::In => "in",
+            Units::Ft => "ft",
+            Units::Cm => "cm",
+            Units::M => "m",
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -78,9 +90,9 @@ pub(crate) struct GenerateFile {
     pub obstacles: u32,
     /// Smallest and largest side along x, and along y.
     #[serde(default)]
-    pub obstacle_width: Option<[f64; 2]>,
+    pub obstacle_width: Option<Pair>,
     #[serde(default)]
-    pub obstacle_height: Option<[f64; 2]>,
+    pub obstacle_height: Option<Pair>,
     #[serde(default)]
     pub boxes: u32,
     #[serde(default)]
@@ -145,10 +157,25 @@ pub enum BoxContact {
 /// usually given for plastic on cardboard (about 0.3 to 0.5); it is not fitted to any result.
 pub const DEFAULT_FRICTION: f64 = 0.4;
 
+/// Two numbers written `[x, y]`: exactly two, so that a slip such as `[1, 2, 3]` is an error
+/// rather than a silently dropped value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(transparent)]
+pub(crate) struct Pair(pub [f64; 2]);
+
+impl<'de> Deserialize<'de> for Pair {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Pair, D::Error> {
+        let values = Vec::<f64>::deserialize(deserializer)?;
+        <[f64; 2]>::try_from(values.as_slice()).map(Pair).map_err(|_| {
+            serde::de::Error::custom(format!("expected two numbers, [x, y]; found {} numbers", values.len()))
+        })
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct StartFile {
-    pub position: [f64; 2],
+    pub position: Pair,
     /// A heading in degrees, or `"random"`: drawn uniformly from the seed at every reset.
     pub heading: HeadingFile,
 }
@@ -169,41 +196,15 @@ pub(crate) enum RandomWord {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ObstacleFile {
-    pub center: [f64; 2],
-    pub size: [f64; 2],
+    pub center: Pair,
+    pub size: Pair,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct BoxFile {
-    pub center: [f64; 2],
+    pub center: Pair,
 }
-
-/// A world that failed to load: which file, which field, what was expected.
-#[derive(Debug, Clone, PartialEq)]
-pub struct WorldError {
-    pub(crate) file: String,
-    pub(crate) field: String,
-    pub(crate) message: String,
-    /// Line and column (from 1) of the field in the file, where it can be found.
-    pub(crate) at: Option<(usize, usize)>,
-}
-
-impl std::fmt::Display for WorldError {
-    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self.at {
-            Some((line, column)) => write!(formatter, "{}:{line}:{column}", self.file)?,
-            None => write!(formatter, "{}", self.file)?,
-        }
-        if self.field.is_empty() {
-            write!(formatter, ": {}", self.message)
-        } else {
-            write!(formatter, ": field `{}`: {}", self.field, self.message)
-        }
-    }
-}
-
-impl std::error::Error for WorldError {}
 
 /// The start heading of every trial.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -250,99 +251,45 @@ pub struct World {
 
 impl World {
     /// Reads a world file from disk.
-    pub fn load(path: &Path, body: &RobotBody) -> Result<World, WorldError> {
+    pub fn load(path: &Path, body: &RobotBody) -> Result<World, FileProblems> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|error| WorldError {
-            file: file.clone(),
-            field: String::new(),
-            message: error.to_string(),
-            at: None,
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|error| FileProblems::whole_file(&file, format!("cannot read it: {error}")))?;
         World::from_toml(&file, &text, body)
     }
 
-    /// Parses and checks a world. `file` names the source in errors.
-    pub fn from_toml(file: &str, text: &str, body: &RobotBody) -> Result<World, WorldError> {
-        let parsed: WorldFile = toml::from_str(text).map_err(|error| {
-            let message = plain_message(error.message());
-            // A missing field is reported at its table, named as the field that is missing.
-            let missing = message.strip_prefix("missing field `").and_then(|rest| rest.split('`').next());
-            let field = match (error.span(), missing) {
-                (Some(span), Some(name)) => {
-                    // The span covers the table that lacks the field: name it from its header.
-                    let rest = text.get(span.start..).unwrap_or_default().trim_start();
-                    match rest.strip_prefix('[').map(|header| header.trim_start_matches('[')) {
-                        Some(header) => {
-                            format!("{}.{name}", header.split(']').next().unwrap_or_default().trim())
-                        }
-                        None => name.to_string(),
-                    }
-                }
-                (Some(span), None) => field_at(text, span.start),
-                (None, _) => String::new(),
-            };
-            WorldError {
-                file: file.to_string(),
-                field,
-                message,
-                at: error.span().map(|span| line_column(text, span.start)),
-            }
-        })?;
-        World::from_file(file, &parsed, body).map_err(|mut error| {
-            error.at = locate(text, &error.field);
-            error
-        })
+    /// Parses and checks a world, gathering every problem of the file. `file` names the source
+    /// in errors.
+    pub fn from_toml(file: &str, text: &str, body: &RobotBody) -> Result<World, FileProblems> {
+        let source = SourceFile::new(file, text);
+        let parsed: WorldFile = toml::from_str(text)
+            .map_err(|error| FileProblems::from_toml_error(source.clone(), &error, &plain_message))?;
+        World::from_file(&parsed, body).map_err(|problems| FileProblems::new(source, problems))
     }
 
     /// Checks a world given as a TOML document (a world file with `--set world.KEY=VALUE`
-    /// edits applied). `file` names the source in errors.
-    pub(crate) fn from_document(file: &str, document: toml::Table, body: &RobotBody) -> Result<World, WorldError> {
-        let parsed: WorldFile = document.try_into().map_err(|error: toml::de::Error| WorldError {
-            file: file.to_string(),
-            field: String::new(),
-            message: plain_message(error.message()),
-            at: None,
-        })?;
-        World::from_file(file, &parsed, body)
+    /// edits applied). `file` names the source in errors, which name fields only.
+    pub(crate) fn from_document(file: &str, document: toml::Table, body: &RobotBody) -> Result<World, FileProblems> {
+        let source = SourceFile::new(file, "");
+        let parsed: WorldFile = document
+            .try_into()
+            .map_err(|error: toml::de::Error| FileProblems::from_toml_error(source.clone(), &error, &plain_message))?;
+        World::from_file(&parsed, body).map_err(|problems| FileProblems::new(source, problems))
     }
 
-    pub(crate) fn from_file(file: &str, world: &WorldFile, body: &RobotBody) -> Result<World, WorldError> {
-        let fail = |field: String, message: String| WorldError { file: file.to_string(), field, message, at: None };
-        let scale = world.units.inches();
-        // Lengths are used as f32 inches: from a hundredth of an inch (the skin kept between
-        // surfaces) to 1e6 in, so that none rounds to zero or overflows.
-        let positive = |field: &str, value: f64| -> Result<f32, WorldError> {
-            if value.is_finite() && value * scale >= 0.01 && value * scale < 1e6 {
-                Ok((value * scale) as f32)
-            } else {
-                Err(fail(field.to_string(), format!("expected a length from 0.01 in to 1e6 in, found {value}")))
-            }
-        };
-        let coordinate = |field: &str, value: f64| -> Result<f32, WorldError> {
-            if value.is_finite() && value.abs() * scale < 1e6 {
-                Ok((value * scale) as f32)
-            } else {
-                Err(fail(field.to_string(), format!("expected a finite coordinate, found {value}")))
-            }
-        };
-        let width = positive("arena.width", world.arena.width)?;
-        let height = positive("arena.height", world.arena.height)?;
-        let coverage_cell = positive("coverage_cell", world.coverage_cell)?;
-        if (f64::from(width) / f64::from(coverage_cell)).ceil() * (f64::from(height) / f64::from(coverage_cell)).ceil()
-            > MAX_COVERAGE_CELLS as f64
-        {
-            return Err(fail(
-                "coverage_cell".into(),
-                format!(
-                    "the coverage grid would have more than {MAX_COVERAGE_CELLS} cells; use cells of at least {:.2} in",
-                    (f64::from(width) * f64::from(height) / MAX_COVERAGE_CELLS as f64).sqrt() / scale
-                ),
-            ));
-        }
-        let box_size = positive("box_size", world.box_size)?;
+    /// Checks a parsed world in three rounds, each reporting every problem it finds: the
+    /// numbers one by one, then how the items sit in the arena, then whether a generated
+    /// layout can be placed. A round runs only when the one before found nothing, since it
+    /// needs the values the earlier one checked.
+    pub(crate) fn from_file(world: &WorldFile, body: &RobotBody) -> Result<World, Vec<FieldProblem>> {
+        let mut check = Checks { scale: world.units.inches(), problems: Vec::new() };
+        let width = check.length("arena.width", world.arena.width);
+        let height = check.length("arena.height", world.arena.height);
+        let coverage_cell = check.length("coverage_cell", world.coverage_cell);
+        let box_size = check.length("box_size", world.box_size);
         let coverage_radius = match world.coverage_footprint {
-            Some(diameter) => positive("coverage_footprint", diameter)? / 2.0,
-            None => body.radius,
+            Some(diameter) => check.length("coverage_footprint", diameter).map(|diameter| diameter / 2.0),
+            None => Some(body.radius),
         };
         let contact = match &world.contact {
             // chosen: `slip` is the default reading. [M97] designs ALIGN for the moment the robot
@@ -350,25 +297,89 @@ impl World {
             // `carried` contact is never lost and ALIGN is dead (0.02% of moves). [MC91]'s boxes
             // also slip off a robot that does not push through their centre; [M97]'s boxes only
             // translate, so the box translates here.
-            None => BoxContact::Slip { friction: DEFAULT_FRICTION as f32 },
-            Some(ContactFile { model: ContactModelWord::Carried, friction: None }) => BoxContact::Carried,
-            Some(ContactFile { model: ContactModelWord::Carried, friction: Some(_) }) => {
-                return Err(fail(
-                    "contact.friction".into(),
-                    "friction applies to `model = \"slip\"` only; remove it or choose `slip`".into(),
-                ))
-            }
+            None => Some(BoxContact::Slip { friction: DEFAULT_FRICTION as f32 }),
+            Some(ContactFile { model: ContactModelWord::Carried, friction: None }) => Some(BoxContact::Carried),
+            Some(ContactFile { model: ContactModelWord::Carried, friction: Some(_) }) => check
+                .fail("contact.friction", "friction applies to `model = \"slip\"` only; remove it or choose `slip`"),
             Some(ContactFile { model: ContactModelWord::Slip, friction }) => {
                 let friction = friction.unwrap_or(DEFAULT_FRICTION);
-                if !(friction.is_finite() && (0.0..=100.0).contains(&friction)) {
-                    return Err(fail(
-                        "contact.friction".into(),
-                        format!("expected a friction coefficient from 0 to 100, found {friction}"),
-                    ));
+                if friction.is_finite() && (0.0..=100.0).contains(&friction) {
+                    Some(BoxContact::Slip { friction: friction as f32 })
+                } else {
+                    check.fail(
+                        "contact.friction",
+                        format!("expected a friction coefficient from 0 to 100, found {}", written_number(friction)),
+                    )
                 }
-                BoxContact::Slip { friction: friction as f32 }
             }
         };
+        let obstacles: Vec<Option<Aabb>> = world
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(index, obstacle)| {
+                let center = check.point(&format!("obstacles[{index}].center"), &obstacle.center);
+                let size = check.size(&format!("obstacles[{index}].size"), &obstacle.size);
+                Some(rectangle(center?, size?))
+            })
+            .collect();
+        let start_position = check.point("start.position", &world.start.position);
+        let start_heading = match world.start.heading {
+            HeadingFile::Degrees(degrees) if (-360.0..=360.0).contains(&degrees) => {
+                Some(StartHeading::Fixed((degrees as f32).to_radians()))
+            }
+            HeadingFile::Degrees(degrees) => check.fail(
+                "start.heading",
+                format!("expected degrees from -360 to 360, or \"random\", found {}", written_number(degrees)),
+            ),
+            HeadingFile::Random(_) => Some(StartHeading::Random),
+        };
+        let box_centers: Vec<Option<Point>> = world
+            .boxes
+            .iter()
+            .enumerate()
+            .map(|(index, placed)| check.point(&format!("boxes[{index}].center"), &placed.center))
+            .collect();
+        let (
+            Some(width),
+            Some(height),
+            Some(coverage_cell),
+            Some(box_size),
+            Some(coverage_radius),
+            Some(contact),
+            Some(start_position),
+            Some(start_heading),
+            Some(obstacles),
+            Some(box_centers),
+        ) = (
+            width,
+            height,
+            coverage_cell,
+            box_size,
+            coverage_radius,
+            contact,
+            start_position,
+            start_heading,
+            obstacles.into_iter().collect::<Option<Vec<Aabb>>>(),
+            box_centers.into_iter().collect::<Option<Vec<Point>>>(),
+        )
+        else {
+            return Err(check.problems);
+        };
+
+        // Second round: how the items sit in the arena.
+        if (f64::from(width) / f64::from(coverage_cell)).ceil() * (f64::from(height) / f64::from(coverage_cell)).ceil()
+            > MAX_COVERAGE_CELLS as f64
+        {
+            check.fail::<()>(
+                "coverage_cell",
+                format!(
+                    "the coverage grid would have more than {MAX_COVERAGE_CELLS} cells; use cells of at least {:.2} {}",
+                    (f64::from(width) * f64::from(height) / MAX_COVERAGE_CELLS as f64).sqrt() / check.scale,
+                    world.units.word()
+                ),
+            );
+        }
         let arena = Aabb::new(Point::origin(), Point::new(width, height));
         let thickness = 12.0;
         let mut statics = vec![
@@ -378,83 +389,47 @@ impl World {
             Aabb::new(Point::new(0.0, height), Point::new(width, height + thickness)),
         ];
         let wall_count = statics.len();
-        for (index, obstacle) in world.obstacles.iter().enumerate() {
-            let field = format!("obstacles[{index}]");
-            let center = Point::new(
-                coordinate(&format!("{field}.center"), obstacle.center[0])?,
-                coordinate(&format!("{field}.center"), obstacle.center[1])?,
-            );
-            let size = Vector::new(
-                positive(&format!("{field}.size"), obstacle.size[0])?,
-                positive(&format!("{field}.size"), obstacle.size[1])?,
-            );
-            let shape = rectangle(center, size);
-            if !arena.intersects(&shape) {
-                return Err(fail(format!("{field}.center"), "the obstacle lies wholly outside the arena".into()));
+        for (index, shape) in obstacles.iter().enumerate() {
+            if !arena.intersects(shape) {
+                check.fail::<()>(format!("obstacles[{index}].center"), "the obstacle lies wholly outside the arena");
             }
-            statics.push(shape);
         }
-        let start_position = Point::new(
-            coordinate("start.position", world.start.position[0])?,
-            coordinate("start.position", world.start.position[1])?,
-        );
-        let start_heading = match world.start.heading {
-            HeadingFile::Degrees(degrees) if (-360.0..=360.0).contains(&degrees) => {
-                StartHeading::Fixed((degrees as f32).to_radians())
-            }
-            HeadingFile::Degrees(degrees) => {
-                return Err(fail(
-                    "start.heading".into(),
-                    format!("expected degrees from -360 to 360, or \"random\", found {degrees}"),
-                ))
-            }
-            HeadingFile::Random(_) => StartHeading::Random,
-        };
+        statics.extend(obstacles.iter().copied());
         let robot = Ball::new(body.radius);
         let robot_pose = Isometry::translation(start_position.x, start_position.y);
-        let inside = |aabb: &Aabb| arena.contains(aabb);
         let robot_box =
             Aabb::new(start_position - Vector::repeat(body.radius), start_position + Vector::repeat(body.radius));
-        if !inside(&robot_box) {
-            return Err(fail("start.position".into(), "the robot's disk does not fit inside the arena there".into()));
+        if !arena.contains(&robot_box) {
+            check.fail::<()>("start.position", "the robot's disk does not fit inside the arena there");
         }
-        for (index, obstacle) in statics.iter().enumerate().skip(wall_count) {
+        for (index, obstacle) in obstacles.iter().enumerate() {
             if overlaps_disk(obstacle, &robot, &robot_pose) {
-                return Err(fail(
-                    "start.position".into(),
-                    format!("the robot's disk at the start overlaps obstacles[{}]", index - wall_count),
-                ));
+                check
+                    .fail::<()>("start.position", format!("the robot's disk at the start overlaps obstacles[{index}]"));
             }
         }
-        let mut box_starts = Vec::with_capacity(world.boxes.len());
-        let mut box_shapes: Vec<Aabb> = Vec::with_capacity(world.boxes.len());
-        for (index, placed) in world.boxes.iter().enumerate() {
+        let mut box_shapes: Vec<Aabb> = Vec::with_capacity(box_centers.len());
+        for (index, center) in box_centers.iter().enumerate() {
             let field = format!("boxes[{index}].center");
-            let center = Point::new(coordinate(&field, placed.center[0])?, coordinate(&field, placed.center[1])?);
-            let shape = rectangle(center, Vector::repeat(box_size));
-            if !inside(&shape) {
-                return Err(fail(field, "the box does not fit inside the arena there".into()));
-            }
-            if let Some(obstacle) =
-                statics.iter().skip(wall_count).position(|obstacle| rectangles_overlap(obstacle, &shape))
-            {
-                return Err(fail(field, format!("the box overlaps obstacles[{obstacle}]")));
-            }
-            if let Some(other) = box_shapes.iter().position(|other| rectangles_overlap(other, &shape)) {
-                return Err(fail(field, format!("the box overlaps boxes[{other}]")));
-            }
-            if overlaps_disk(&shape, &robot, &robot_pose) {
-                return Err(fail(field, "the box overlaps the robot's start position".into()));
+            let shape = rectangle(*center, Vector::repeat(box_size));
+            if !arena.contains(&shape) {
+                check.fail::<()>(&field, "the box does not fit inside the arena there");
+            } else if let Some(obstacle) = obstacles.iter().position(|obstacle| rectangles_overlap(obstacle, &shape)) {
+                check.fail::<()>(&field, format!("the box overlaps obstacles[{obstacle}]"));
+            } else if let Some(other) = box_shapes.iter().position(|other| rectangles_overlap(other, &shape)) {
+                check.fail::<()>(&field, format!("the box overlaps boxes[{other}]"));
+            } else if overlaps_disk(&shape, &robot, &robot_pose) {
+                check.fail::<()>(&field, "the box overlaps the robot's start position");
             }
             box_shapes.push(shape);
-            box_starts.push(center);
         }
-        let generator = match &world.generate {
-            None => None,
-            Some(generate) => {
-                Some(generator_of(generate, scale, (width, height), start_position, box_size, body, &fail)?)
-            }
-        };
+        let generator = world
+            .generate
+            .as_ref()
+            .and_then(|generate| generator_of(generate, &mut check, (width, height), start_position, box_size, body));
+        if !check.problems.is_empty() {
+            return Err(check.problems);
+        }
         let per_run_layout = match &generator {
             Some(generator) if generator.layout == LayoutSeed::PerRun => Some(generator.clone()),
             _ => None,
@@ -468,7 +443,7 @@ impl World {
             start_position,
             start_heading,
             box_size,
-            box_starts,
+            box_starts: box_centers,
             coverage_cell,
             coverage_radius,
             contact,
@@ -477,9 +452,9 @@ impl World {
             robot_radius: body.radius,
             index: SpatialIndex::default(),
         };
+        // Third round: a generator that cannot place its items fails here, not in a run: a
+        // fixed layout is drawn now, and a per-run one for its first seeds.
         if let Some(generator) = &generator {
-            // A generator that cannot place its items fails here, not in a run: a fixed layout
-            // is drawn now, and a per-run one for its first seeds.
             let seeds = match generator.layout {
                 LayoutSeed::Fixed(seed) => seed..=seed,
                 LayoutSeed::PerRun => 1..=CHECKED_LAYOUTS,
@@ -488,13 +463,14 @@ impl World {
                 let mut checked = world.clone();
                 let missing = checked.generate(generator, seed);
                 if missing > 0 {
-                    return Err(fail(
-                        "generate".into(),
+                    check.fail::<()>(
+                        "generate",
                         format!(
                             "{missing} generated items found no place in the layout of seed {seed}; lower \
                              `generate.obstacles` or `generate.boxes`, or widen the arena"
                         ),
-                    ));
+                    );
+                    return Err(check.problems);
                 }
                 if generator.layout != LayoutSeed::PerRun {
                     world = checked;
@@ -546,58 +522,101 @@ impl World {
     }
 }
 
+/// The problems found while a world is checked, and the unit its lengths are converted from.
+struct Checks {
+    /// Inches per unit of the file.
+    scale: f64,
+    problems: Vec<FieldProblem>,
+}
+
+impl Checks {
+    /// Records a problem; returns nothing, so that a check can end in `check.fail(...)`.
+    fn fail<T>(&mut self, field: impl Into<String>, message: impl Into<String>) -> Option<T> {
+        self.problems.push(FieldProblem::new(field, message));
+        None
+    }
+
+    /// A length in inches. Lengths are used as f32 inches: from a hundredth of an inch (the
+    /// skin kept between surfaces) to 1e6 in, so that none rounds to zero or overflows.
+    fn length(&mut self, field: &str, value: f64) -> Option<f32> {
+        if value.is_finite() && value * self.scale >= 0.01 && value * self.scale < 1e6 {
+            Some((value * self.scale) as f32)
+        } else {
+            self.fail(field, format!("expected a length from 0.01 in to 1e6 in, found {}", written_number(value)))
+        }
+    }
+
+    fn coordinate(&mut self, field: &str, value: f64) -> Option<f32> {
+        if value.is_finite() && value.abs() * self.scale < 1e6 {
+            Some((value * self.scale) as f32)
+        } else {
+            self.fail(field, format!("expected a finite coordinate within 1e6 in, found {}", written_number(value)))
+        }
+    }
+
+    fn point(&mut self, field: &str, pair: &Pair) -> Option<Point> {
+        let x = self.coordinate(&format!("{field}[0]"), pair.0[0]);
+        let y = self.coordinate(&format!("{field}[1]"), pair.0[1]);
+        Some(Point::new(x?, y?))
+    }
+
+    fn size(&mut self, field: &str, pair: &Pair) -> Option<Vector> {
+        let x = self.length(&format!("{field}[0]"), pair.0[0]);
+        let y = self.length(&format!("{field}[1]"), pair.0[1]);
+        Some(Vector::new(x?, y?))
+    }
+}
+
 /// Checks a `[generate]` section and converts it to inches.
 fn generator_of(
     generate: &GenerateFile,
-    scale: f64,
+    check: &mut Checks,
     (width, height): (f32, f32),
     start: Point,
     box_size: f32,
     body: &RobotBody,
-    fail: &dyn Fn(String, String) -> WorldError,
-) -> Result<Generator, WorldError> {
-    let range = |field: &str, value: Option<[f64; 2]>| -> Result<(f32, f32), WorldError> {
-        let Some([low, high]) = value else {
+) -> Option<Generator> {
+    let scale = check.scale;
+    let range = |check: &mut Checks, field: &str, value: &Option<Pair>| -> Option<(f32, f32)> {
+        let Some(Pair([low, high])) = *value else {
             return if generate.obstacles == 0 {
-                Ok((1.0, 1.0))
+                Some((1.0, 1.0))
             } else {
-                Err(fail(format!("generate.{field}"), "give the smallest and largest side, as [low, high]".into()))
+                check.fail(format!("generate.{field}"), "give the smallest and largest side, as [low, high]")
             };
         };
         if low.is_finite() && high.is_finite() && low * scale >= 0.01 && low <= high && high * scale < 1e6 {
-            Ok(((low * scale) as f32, (high * scale) as f32))
+            Some(((low * scale) as f32, (high * scale) as f32))
         } else {
-            Err(fail(format!("generate.{field}"), format!("expected 0 < low <= high, found [{low}, {high}]")))
+            check.fail(
+                format!("generate.{field}"),
+                format!("expected 0 < low <= high, found [{}, {}]", written_number(low), written_number(high)),
+            )
         }
     };
+    let obstacle_width = range(check, "obstacle_width", &generate.obstacle_width);
+    let obstacle_height = range(check, "obstacle_height", &generate.obstacle_height);
     // chosen: by default generated items keep the robot's diameter apart, so that the robot can
     // pass between any two of them and every box can be reached.
     let clearance = match generate.clearance {
-        None => 2.0 * body.radius,
+        None => Some(2.0 * body.radius),
         Some(clearance) if clearance.is_finite() && clearance >= 0.0 && clearance * scale < 1e6 => {
-            (clearance * scale) as f32
+            Some((clearance * scale) as f32)
         }
-        Some(clearance) => {
-            return Err(fail("generate.clearance".into(), format!("expected a length of 0 or more, found {clearance}")))
-        }
+        Some(clearance) => check
+            .fail("generate.clearance", format!("expected a length of 0 or more, found {}", written_number(clearance))),
     };
     let start_corner = match &generate.start_corner {
-        None => None,
-        Some(corner) => {
-            if !(corner.side.is_finite() && corner.side > 0.0 && corner.side * scale < 1e6) {
-                return Err(fail(
-                    "generate.start_corner.side".into(),
-                    format!("expected a positive length, found {}", corner.side),
-                ));
-            }
-            if corner.obstacles > generate.obstacles {
-                return Err(fail(
-                    "generate.start_corner.obstacles".into(),
-                    format!("{} corner obstacles, but only {} obstacles in all", corner.obstacles, generate.obstacles),
-                ));
-            }
-            Some(((corner.side * scale) as f32, corner.obstacles))
-        }
+        None => Some(None),
+        Some(corner) if !(corner.side.is_finite() && corner.side > 0.0 && corner.side * scale < 1e6) => check.fail(
+            "generate.start_corner.side",
+            format!("expected a positive length, found {}", written_number(corner.side)),
+        ),
+        Some(corner) if corner.obstacles > generate.obstacles => check.fail(
+            "generate.start_corner.obstacles",
+            format!("{} corner obstacles, but only {} obstacles in all", corner.obstacles, generate.obstacles),
+        ),
+        Some(corner) => Some(Some(((corner.side * scale) as f32, corner.obstacles))),
     };
     let generator = Generator {
         layout: match generate.layout {
@@ -605,16 +624,16 @@ fn generator_of(
             LayoutFile::Word(PerRunWord::PerRun) => LayoutSeed::PerRun,
         },
         obstacles: generate.obstacles,
-        obstacle_width: range("obstacle_width", generate.obstacle_width)?,
-        obstacle_height: range("obstacle_height", generate.obstacle_height)?,
+        obstacle_width: obstacle_width?,
+        obstacle_height: obstacle_height?,
         boxes: generate.boxes,
-        clearance,
-        start_corner,
+        clearance: clearance?,
+        start_corner: start_corner?,
     };
     let coverage = generator.coverage(width * height, box_size);
     if coverage > MOST_COVERED {
-        return Err(fail(
-            "generate".into(),
+        return check.fail(
+            "generate",
             format!(
                 "the generated items with their clearance would take {:.0}% of the arena, more than the {:.0}% \
                  that can be placed reliably; lower `generate.obstacles`, `generate.boxes`, the obstacle sizes \
@@ -622,23 +641,23 @@ fn generator_of(
                 100.0 * coverage,
                 100.0 * MOST_COVERED
             ),
-        ));
+        );
     }
-    if let Some((side, count)) = start_corner {
+    if let Some((side, count)) = generator.start_corner {
         let corner = Generator { obstacles: count, boxes: 0, ..generator.clone() };
         // The corner is the square of this side centred on the start, as far as it lies in the arena.
         let span = |center: f32, limit: f32| (center + side / 2.0).min(limit) - (center - side / 2.0).max(0.0);
         let corner_area = span(start.x, width) * span(start.y, height);
         if corner.coverage(corner_area, box_size) > MOST_COVERED {
-            return Err(fail(
-                "generate.start_corner".into(),
+            return check.fail(
+                "generate.start_corner",
                 format!(
                     "{count} obstacles cannot be placed reliably in a corner of side {side} in; widen it or lower the count"
                 ),
-            ));
+            );
         }
     }
-    Ok(generator)
+    Some(generator)
 }
 
 /// Parry's exact disk-against-cuboid test, used where correctness matters more than speed.
@@ -659,80 +678,5 @@ fn plain_message(message: &str) -> String {
         "expected a whole number (one layout) or \"per_run\"".into()
     } else {
         message.to_string()
-    }
-}
-
-/// Line and column (from 1) of a byte offset.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |last| last.chars().count()) + 1;
-    (line, column)
-}
-
-/// Where a field (`arena.width`, `obstacles[2].center`, `coverage_cell`) is written in a
-/// world file: the line and column of its key, found by walking the file's tables.
-fn locate(text: &str, field: &str) -> Option<(usize, usize)> {
-    if field.is_empty() {
-        return None;
-    }
-    // `obstacles[2].center` -> table `obstacles`, its third occurrence, key `center`.
-    let (table, key) = match field.rsplit_once('.') {
-        Some((table, key)) => (table.to_string(), key.to_string()),
-        None => (String::new(), field.to_string()),
-    };
-    let (table_name, wanted) = match table.split_once('[') {
-        Some((name, rest)) => (name.to_string(), rest.trim_end_matches(']').parse::<usize>().ok()),
-        None => (table.clone(), None),
-    };
-    let mut current = String::new();
-    let mut occurrences: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
-    let mut current_occurrence = 0;
-    for (index, line) in text.lines().enumerate() {
-        let trimmed = line.trim_start();
-        if let Some(header) = trimmed.strip_prefix("[[") {
-            current = header.split("]]").next().unwrap_or_default().trim().to_string();
-            let count = occurrences.entry(current.clone()).or_insert(0);
-            current_occurrence = *count;
-            *count += 1;
-            continue;
-        }
-        if let Some(header) = trimmed.strip_prefix('[') {
-            current = header.split(']').next().unwrap_or_default().trim().to_string();
-            current_occurrence = 0;
-            continue;
-        }
-        let in_table = current == table_name && wanted.is_none_or(|wanted| wanted == current_occurrence);
-        let name = trimmed.split('=').next().unwrap_or_default().trim();
-        if in_table && name == key && trimmed.contains('=') {
-            return Some((index + 1, line.len() - trimmed.len() + 1));
-        }
-    }
-    // A field of a table that is not written (a whole table missing): at the table header.
-    None
-}
-
-/// The dotted key whose value starts nearest before `offset`, for naming a field in a TOML error.
-fn field_at(text: &str, offset: usize) -> String {
-    let mut offset = offset.min(text.len());
-    while !text.is_char_boundary(offset) {
-        offset -= 1;
-    }
-    let before = &text[..offset];
-    let mut table = String::new();
-    let mut key = String::new();
-    for line in before.lines() {
-        let line = line.trim();
-        if line.starts_with('[') {
-            table = line.trim_matches(|c| c == '[' || c == ']').to_string();
-            key.clear();
-        } else if let Some((name, _)) = line.split_once('=') {
-            key = name.trim().to_string();
-        }
-    }
-    match (table.is_empty(), key.is_empty()) {
-        (true, _) => key,
-        (false, true) => table,
-        (false, false) => format!("{table}.{key}"),
     }
 }
