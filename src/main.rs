@@ -2,6 +2,7 @@
 
 mod commands;
 mod embedded;
+mod html;
 mod inputs;
 mod output;
 mod pictures;
@@ -26,6 +27,8 @@ enum Command {
     Compile(commands::compile::CompileArguments),
     /// Draw a world map as SVG or PNG, with a run's trace if given.
     Render(commands::render::RenderArguments),
+    /// Write an HTML replay of one run's trace, or of two side by side.
+    Replay(commands::replay::ReplayArguments),
     /// Run an architecture in a world: trials of moves, learning, measures.
     Run(commands::run::RunArguments),
     /// Run the shipped studies of [MC91] and [M97] and compare with every published figure.
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Command::Check(arguments) => commands::check::run(&arguments),
         Command::Compile(arguments) => commands::compile::run(&arguments),
         Command::Render(arguments) => commands::render::run(&arguments),
+        Command::Replay(arguments) => commands::replay::run(&arguments),
         Command::Run(arguments) => commands::run::run(&arguments),
         Command::Reproduce(arguments) => commands::reproduce::run(&arguments),
         Command::Study(arguments) => commands::study::run(&arguments),

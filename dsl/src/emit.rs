@@ -212,7 +212,8 @@ fn generalize_text(generalize: &Generalize) -> String {
 }
 
 /// A predicate in the language's own notation, with bits named by the robot profile.
-pub(crate) fn predicate_text(plan: &Plan, predicate: &Predicate) -> String {
+/// A condition as the language writes it (with every `let` inlined).
+pub fn predicate_text(plan: &Plan, predicate: &Predicate) -> String {
     match predicate {
         Predicate::Const(true) => "always".into(),
         Predicate::Const(false) => "never".into(),

@@ -275,18 +275,50 @@ impl StateMachine {
     /// The rules tried when `state` is active, in order: `from any` first, then the state's own,
     /// each block in file order. Each entry is (guard, target behavior).
     pub fn rules_for(&self, state: usize) -> Vec<(Guard, usize)> {
+        self.described_rules_for(state).into_iter().map(|(_, guard, target)| (guard, target)).collect()
+    }
+
+    /// The rules tried in `state`, in order, each with the state it is written under: `None`
+    /// for a `from any` rule.
+    pub fn described_rules_for(&self, state: usize) -> Vec<(Option<usize>, Guard, usize)> {
         let mut rules = Vec::new();
         for source in [FsmNode::AnyState, FsmNode::Behavior(state)] {
-            let Some(node) = self.node_of(source) else { continue };
-            let mut edges: Vec<_> = self.graph.edges_directed(node, Direction::Outgoing).collect();
-            edges.sort_by_key(|edge| edge.weight().order);
-            for edge in edges {
-                if let FsmNode::Behavior(target) = self.graph[edge.target()] {
-                    rules.push((edge.weight().guard.clone(), target));
-                }
-            }
+            rules.extend(self.rules_written_under(source));
         }
         rules
+    }
+
+    /// Every rule once: `from any` first, then each state's, in file order within each.
+    pub fn described_rules(&self) -> Vec<(Option<usize>, Guard, usize)> {
+        let mut sources = vec![FsmNode::AnyState];
+        let mut states: Vec<usize> = self
+            .graph
+            .node_weights()
+            .filter_map(|node| match node {
+                FsmNode::Behavior(state) => Some(*state),
+                FsmNode::AnyState => None,
+            })
+            .collect();
+        states.sort_unstable();
+        sources.extend(states.into_iter().map(FsmNode::Behavior));
+        sources.into_iter().flat_map(|source| self.rules_written_under(source)).collect()
+    }
+
+    fn rules_written_under(&self, source: FsmNode) -> Vec<(Option<usize>, Guard, usize)> {
+        let from = match source {
+            FsmNode::AnyState => None,
+            FsmNode::Behavior(state) => Some(state),
+        };
+        let Some(node) = self.node_of(source) else { return Vec::new() };
+        let mut edges: Vec<_> = self.graph.edges_directed(node, Direction::Outgoing).collect();
+        edges.sort_by_key(|edge| edge.weight().order);
+        edges
+            .into_iter()
+            .filter_map(|edge| match self.graph[edge.target()] {
+                FsmNode::Behavior(target) => Some((from, edge.weight().guard.clone(), target)),
+                FsmNode::AnyState => None,
+            })
+            .collect()
     }
 }
 

@@ -6,6 +6,7 @@ pub mod compile;
 pub mod measures;
 pub mod merge;
 pub mod render;
+pub mod replay;
 pub mod reproduce;
 pub mod run;
 pub mod studies;

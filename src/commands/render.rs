@@ -2,10 +2,11 @@
 
 use crate::inputs::{load_body, load_world};
 use crate::output::write_file;
-use crate::pictures::{encode_for_path, map::map_svg};
+use crate::pictures::encode_for_path;
+use crate::pictures::map::{map_svg, PathColour, TrialView};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use subsume_runtime::sim::trace::Trace;
+use subsume_runtime::run::trace::Trace;
 
 #[derive(clap::Args)]
 pub struct RenderArguments {
@@ -24,6 +25,9 @@ pub struct RenderArguments {
     /// layout of the run with this seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// How the path of a trace is coloured: by the behavior in control, or by time.
+    #[arg(long, value_enum, default_value_t = PathColour::Behavior)]
+    pub colour_by: PathColour,
     /// The robot profile whose body and sonars are drawn.
     #[arg(long, default_value = "obelix")]
     pub robot: String,
@@ -38,31 +42,34 @@ pub fn run(arguments: &RenderArguments) -> Result<ExitCode, String> {
     let world = world.for_run(arguments.seed);
     let trace = match &arguments.trace {
         Some(path) => {
-            let text =
-                std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
-            Some(Trace::from_json(&path.display().to_string(), &text)?)
+            let origin = path.display().to_string();
+            let text = std::fs::read_to_string(path).map_err(|error| format!("cannot read {origin}: {error}"))?;
+            let trace = Trace::from_json(&origin, &text)?;
+            trace.check_world(&origin, &world)?;
+            if trace.trials.is_empty() {
+                return Err(format!("{origin}: the trace holds no trial"));
+            }
+            Some(trace)
         }
         None => None,
     };
-    let title;
-    let trial = match &trace {
+    let svg = match &trace {
         Some(trace) => {
-            if trace.trials.is_empty() {
-                return Err(format!("{}: the trace holds no trial", arguments.trace.as_ref().unwrap().display()));
-            }
             let number = arguments.trial.unwrap_or(trace.trials.len());
             let Some(trial) = number.checked_sub(1).and_then(|index| trace.trials.get(index)) else {
                 return Err(format!("--trial {number}: the trace has trials 1 to {}", trace.trials.len()));
             };
-            title = format!("{} on {}, trial {number} of {}", trace.architecture, world.name, trace.trials.len());
-            Some((trial, trace.coverage_cell_in, trace.coverage_columns))
+            let title = format!(
+                "{} on {}: trial {number} of {}, seed {}",
+                trace.architecture,
+                world.name,
+                trace.trials.len(),
+                trace.seed
+            );
+            map_svg(&world, &body, Some(&TrialView { trace, trial, colour: arguments.colour_by }), &title)
         }
-        None => {
-            title = format!("{} ({:.0} x {:.0} in)", world.name, world.width, world.height);
-            None
-        }
+        None => map_svg(&world, &body, None, &world.name),
     };
-    let svg = map_svg(&world, &body, trial, &title);
     write_file(&arguments.output, &encode_for_path(&svg, &arguments.output)?, arguments.force)?;
     crate::say!("wrote {}", arguments.output.display());
     Ok(ExitCode::SUCCESS)

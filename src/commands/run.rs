@@ -33,9 +33,13 @@ pub struct RunArguments {
     /// Write the measures as CSV.
     #[arg(long)]
     pub csv: Option<PathBuf>,
-    /// Write the robot's and boxes' paths, for `subsume render --trace`.
+    /// Write everything the run did, move by move (poses, percepts, actions, rewards, the
+    /// behavior in control and why), for `subsume render --trace` and `subsume replay`.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+    /// Write a replay of the run: one HTML file that plays it back in a browser.
+    #[arg(long)]
+    pub replay: Option<PathBuf>,
     /// Write the learned tables at the end of the run.
     #[arg(long)]
     pub save_tables: Option<PathBuf>,
@@ -57,6 +61,7 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
         ("--json", &arguments.json),
         ("--csv", &arguments.csv),
         ("--trace", &arguments.trace),
+        ("--replay", &arguments.replay),
         ("--save-tables", &arguments.save_tables),
     ]
     .into_iter()
@@ -74,8 +79,8 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
     })
     .map_err(|problems| setup_error(&problems))?;
     print_setup_warnings(experiment.warnings());
-    let output =
-        experiment.run(arguments.seed, RunOptions { record_trace: arguments.trace.is_some(), reload_tables: None });
+    let record_trace = arguments.trace.is_some() || arguments.replay.is_some();
+    let output = experiment.run(arguments.seed, RunOptions { record_trace, reload_tables: None });
     let json = |value: &dyn erased::Json| value.to_json();
     if let Some(path) = &arguments.json {
         write_file(path, json(&output.report)?.as_bytes(), arguments.force)?;
@@ -84,7 +89,14 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
         write_file(path, run_csv(&output.report).as_bytes(), arguments.force)?;
     }
     if let (Some(path), Some(trace)) = (&arguments.trace, &output.trace) {
-        write_file(path, json(trace)?.as_bytes(), arguments.force)?;
+        // Compact: a trace holds several numbers per move.
+        let text = serde_json::to_string(trace).map_err(|error| error.to_string())? + "\n";
+        write_file(path, text.as_bytes(), arguments.force)?;
+    }
+    if let (Some(path), Some(trace)) = (&arguments.replay, &output.trace) {
+        let title = format!("{} on {}, seed {}", trace.architecture, trace.world, trace.seed);
+        let arm = crate::html::replay::ReplayArm { title: title.clone(), trace };
+        write_file(path, crate::html::replay::replay_page(&title, &[arm])?.as_bytes(), arguments.force)?;
     }
     if let Some(path) = &arguments.save_tables {
         write_file(path, json(&output.tables())?.as_bytes(), arguments.force)?;

@@ -2,7 +2,8 @@
 //! shared machinery of seeds, shards, journals, interruption, and the report on disk.
 
 use crate::output::{print_stdout, write_file};
-use crate::pictures::{encode_for_path, map::map_svg};
+use crate::pictures::encode_for_path;
+use crate::pictures::map::{map_svg, PathColour, TrialView};
 use crate::study::execute::{read_journal, repair_journal, run_jobs, Execution, SeedRuns};
 use crate::study::file::Study;
 use crate::study::plots::{bar_chart, learning_curves};
@@ -319,6 +320,7 @@ fn trajectory_picture(study: &Study, index: usize) -> Result<String, String> {
     let trace = output.trace.ok_or("internal error: no trace recorded")?;
     let trial = trace.trials.last().ok_or("internal error: an empty trace")?;
     let world = experiment.setup.world_for(1);
-    let title = format!("{} on {}: trial {} of seed 1", experiment.label, world.name, trace.trials.len());
-    Ok(map_svg(&world, experiment.setup.body(), Some((trial, trace.coverage_cell_in, trace.coverage_columns)), &title))
+    let title = format!("{}: trial {} of seed 1", experiment.label, trace.trials.len());
+    let view = TrialView { trace: &trace, trial, colour: PathColour::Behavior };
+    Ok(map_svg(&world, experiment.setup.body(), Some(&view), &title))
 }

@@ -2,7 +2,9 @@
 //! PNG is the same SVG rasterised, so both formats always show the same thing.
 
 pub mod map;
+pub mod palette;
 pub mod raster;
+pub mod wiring;
 
 use std::path::Path;
 

@@ -91,6 +91,8 @@ pub(crate) struct Decision {
     pub(crate) action: usize,
     /// The behavior's stall limit was reached, so this is a random move instead of its own.
     pub(crate) stalled: bool,
+    /// Why the behavior is in control (see `Arbiter::reason`), for traces.
+    pub(crate) reason: u16,
 }
 
 impl Agent {
@@ -158,8 +160,9 @@ impl Agent {
     /// `rng` for exploration, random policies and stall moves (in that order).
     pub(crate) fn decide<R: Rng>(&mut self, moment: &Moment3, first_of_trial: bool, rng: &mut R) -> Decision {
         let active = self.arbiter.choose(moment, first_of_trial);
+        let reason = self.arbiter.reason();
         let Some(behavior) = active else {
-            return Decision { active, action: self.forward, stalled: false };
+            return Decision { active, action: self.forward, stalled: false, reason };
         };
         let mut action = self.act(behavior, moment, rng);
         let mut stalled = false;
@@ -170,7 +173,7 @@ impl Agent {
                 self.without_forward = 0;
             }
         }
-        Decision { active, action, stalled }
+        Decision { active, action, stalled, reason }
     }
 
     /// Takes in what the move did: `next` is the transition it made, `moved_forward` whether it
@@ -308,9 +311,9 @@ mod tests {
         for (percolate, expected) in [("across", -1.35f32), ("own", 0.0)] {
             let mut agent = agent(percolate);
             agent.begin_trial();
-            let first = Decision { active: Some(0), action: 0, stalled: false };
+            let first = Decision { active: Some(0), action: 0, stalled: false, reason: 0 };
             agent.observe(&first, &Moment3 { before: s1, action: Some(0), now: s2 }, true);
-            let second = Decision { active: Some(1), action: 1, stalled: false };
+            let second = Decision { active: Some(1), action: 1, stalled: false, reason: 0 };
             agent.observe(&second, &Moment3 { before: s2, action: Some(1), now: s3 }, false);
             assert!((value(&agent, "b", s2, 1) + 1.5).abs() < 1e-6, "b's own update");
             let punished = value(&agent, "a", s1, 0);

@@ -3,6 +3,7 @@
 //! and history counters that reset on entry and count down to `expired`.
 
 use crate::run::predicate::{Compiled, Moment3};
+use crate::run::trace::NO_BEHAVIOR;
 use subsume_dsl::plan::{Guard, Plan, Wiring};
 
 #[derive(Debug, Clone)]
@@ -14,6 +15,8 @@ pub enum Arbiter {
         history: Vec<u32>,
         /// Steps of history left per behavior.
         remaining: Vec<u32>,
+        /// Why the latest choice was made (see [`Arbiter::reason`]).
+        reason: u16,
     },
     Fsm {
         start: usize,
@@ -22,6 +25,9 @@ pub enum Arbiter {
         history: Vec<u32>,
         current: usize,
         counter: u32,
+        /// Per state, the number of its "no rule fired" reason; its rules follow it.
+        reason_offsets: Vec<u16>,
+        reason: u16,
     },
 }
 
@@ -40,6 +46,7 @@ impl Arbiter {
                 applicable: plan.behaviors.iter().map(|behavior| Compiled::from_plan(&behavior.applicable)).collect(),
                 remaining: vec![0; history.len()],
                 history,
+                reason: NO_BEHAVIOR,
             },
             Wiring::Fsm(machine) => Arbiter::Fsm {
                 start: machine.start,
@@ -60,6 +67,14 @@ impl Arbiter {
                     .collect(),
                 current: machine.start,
                 counter: history.get(machine.start).copied().unwrap_or(0),
+                reason_offsets: (0..plan.behaviors.len())
+                    .scan(1usize, |next, state| {
+                        let offset = *next;
+                        *next += 1 + machine.rules_for(state).len();
+                        Some(u16::try_from(offset).unwrap_or(NO_BEHAVIOR))
+                    })
+                    .collect(),
+                reason: 0,
                 history,
             },
         }
@@ -81,45 +96,63 @@ impl Arbiter {
     /// stays in its freshly entered start state.
     pub fn choose(&mut self, moment: &Moment3, first: bool) -> Option<usize> {
         match self {
-            Arbiter::Subsumption { priority, applicable, history, remaining } => {
+            Arbiter::Subsumption { priority, applicable, history, remaining, reason } => {
                 // Every behavior's applicability and history advance each step, in control or not.
                 let mut chosen = None;
+                *reason = NO_BEHAVIOR;
                 for &behavior in priority.iter() {
-                    let wants = if applicable[behavior].holds(moment) {
+                    let (wants, by_history) = if applicable[behavior].holds(moment) {
                         remaining[behavior] = history[behavior];
-                        true
+                        (true, false)
                     } else if remaining[behavior] > 0 {
                         remaining[behavior] -= 1;
-                        true
+                        (true, true)
                     } else {
-                        false
+                        (false, false)
                     };
                     if wants && chosen.is_none() {
                         chosen = Some(behavior);
+                        *reason = (2 * behavior + usize::from(by_history)) as u16;
                     }
                 }
                 chosen
             }
-            Arbiter::Fsm { rules, history, current, counter, .. } => {
+            Arbiter::Fsm { rules, history, current, counter, reason_offsets, reason, .. } => {
                 if first {
+                    *reason = 0;
                     return Some(*current);
                 }
-                let fired = rules[*current].iter().find_map(|(rule, target)| {
+                let fired = rules[*current].iter().enumerate().find_map(|(index, (rule, target))| {
                     let fires = match rule {
                         Rule::When(predicate) => predicate.holds(moment),
                         Rule::Expired => *counter == 0,
                     };
-                    fires.then_some(*target)
+                    fires.then_some((index, *target))
                 });
+                let offset = reason_offsets[*current];
                 match fired {
-                    Some(target) => {
+                    Some((index, target)) => {
+                        *reason = offset.saturating_add(1 + index as u16);
                         *current = target;
                         *counter = history[target];
                     }
-                    None => *counter = counter.saturating_sub(1),
+                    None => {
+                        *reason = offset;
+                        *counter = counter.saturating_sub(1);
+                    }
                 }
                 Some(*current)
             }
+        }
+    }
+
+    /// Why the latest choice was made, as an index into [`crate::run::trace::reason_texts`]:
+    /// under subsumption `2 b` when behavior `b` applied and `2 b + 1` when it kept control by
+    /// its history ([`NO_BEHAVIOR`] when none wanted control); under an FSM 0 for a trial's
+    /// start, then per state its "no rule fired" and each of its rules in the order tried.
+    pub fn reason(&self) -> u16 {
+        match self {
+            Arbiter::Subsumption { reason, .. } | Arbiter::Fsm { reason, .. } => *reason,
         }
     }
 

@@ -10,10 +10,10 @@ use crate::run::measures::{behavior_measures, robot_measures, BehaviorTally, Cov
 use crate::run::predicate::Moment3;
 use crate::run::report::{curve_spacing, RunReport, REPORT_FORMAT, REPORT_VERSION};
 use crate::run::tables_file::TablesFile;
+use crate::run::trace::{Trace, TrialTrace, NO_BEHAVIOR};
 use crate::sim::coverage::CoverageGrid;
 use crate::sim::seeding::{agent_rng, trial_start_rng};
 use crate::sim::simulator::{reset, step, SimState};
-use crate::sim::trace::{Trace, TrialTrace};
 use crate::sim::world::World;
 
 pub(crate) fn run_trials(
@@ -40,14 +40,7 @@ pub(crate) fn run_trials(
     let mut curve: Vec<Vec<Option<f64>>> = vec![Vec::new(); agent.behavior_count()];
     let behavior_names: Vec<String> = agent.behavior_names().map(str::to_string).collect();
     let (bump, stuck) = (1u32 << experiment.profile().bump_bit(), 1u32 << experiment.profile().stuck_bit());
-    let mut trace = record_trace.then(|| {
-        Trace::new(
-            &world.name,
-            &plan.architecture,
-            world.coverage_cell,
-            CoverageGrid::new(world.width, world.height, world.coverage_cell).columns(),
-        )
-    });
+    let mut trace = record_trace.then(|| Trace::new(plan, experiment.profile(), world, protocol.seed));
     let mut state: Option<SimState> = None;
     let mut moves = 0u64;
     let mut trials_area = 0.0f64;
@@ -62,10 +55,11 @@ pub(crate) fn run_trials(
         agent.begin_trial();
         let mut trial_trace = trace.as_ref().map(|_| TrialTrace {
             robot: vec![[sim.position.x, sim.position.y, sim.heading]],
-            boxes: sim.boxes.iter().map(|center| vec![[center.x, center.y]]).collect(),
+            percepts: vec![sim.percept.bits()],
+            box_starts: sim.boxes.iter().map(|center| [center.x, center.y]).collect(),
             covered_cells: sim.coverage.newly_covered().to_vec(),
-            active: Vec::new(),
-            behaviors: behavior_names.clone(),
+            covered_until: vec![sim.coverage.newly_covered().len() as u32],
+            ..TrialTrace::default()
         });
         let mut moment = Moment3 { before: sim.percept.bits(), action: None, now: sim.percept.bits() };
         for index in 0..protocol.steps {
@@ -95,7 +89,7 @@ pub(crate) fn run_trials(
                 robot.box_distance_in += f64::from(distance);
                 if let Some(trial_trace) = trial_trace.as_mut() {
                     let center = sim.boxes[pushed];
-                    trial_trace.boxes[pushed].push([center.x, center.y]);
+                    trial_trace.pushes.push((index, pushed as u16, [center.x, center.y]));
                 }
             }
             for cell in sim.coverage.newly_covered() {
@@ -103,8 +97,14 @@ pub(crate) fn run_trials(
             }
             if let Some(trial_trace) = trial_trace.as_mut() {
                 trial_trace.robot.push([sim.position.x, sim.position.y, sim.heading]);
+                trial_trace.percepts.push(next.now);
                 trial_trace.covered_cells.extend_from_slice(sim.coverage.newly_covered());
-                trial_trace.active.push(decision.active.map_or(u16::MAX, |behavior| behavior as u16));
+                trial_trace.covered_until.push(trial_trace.covered_cells.len() as u32);
+                trial_trace.active.push(decision.active.map_or(NO_BEHAVIOR, |behavior| behavior as u16));
+                trial_trace.actions.push(decision.action as u8);
+                trial_trace.rewards.push(reward);
+                trial_trace.reasons.push(if decision.active.is_some() { decision.reason } else { NO_BEHAVIOR });
+                trial_trace.stalled.push(decision.stalled);
             }
             moves += 1;
             if moves.is_multiple_of(every) {

@@ -1,7 +1,7 @@
 //! The simulator: [`world`] reads floor maps, [`body`] a robot's geometry from its profile,
 //! [`simulator`] steps the dynamic state ([`motion`] and [`sensors`] do the geometry on the
 //! closed forms of [`geometry`], [`coverage`] the area grid, [`spatial_index`] the broad phase),
-//! [`environment`] wraps it for outside code, [`trace`] records where everything went.
+//! [`environment`] wraps it for outside code.
 
 pub mod body;
 pub mod coverage;
@@ -13,5 +13,4 @@ pub mod seeding;
 pub mod sensors;
 pub mod simulator;
 pub mod spatial_index;
-pub mod trace;
 pub mod world;

@@ -224,6 +224,9 @@ pub struct World {
     pub name: String,
     pub width: f32,
     pub height: f32,
+    /// The unit the file was written in (`ft`), and inches per unit, for labels and scale bars.
+    pub unit_word: &'static str,
+    pub unit_inches: f32,
     /// Walls first (four, just outside the arena), then the fixed obstacles of the file.
     pub statics: Vec<Aabb>,
     pub(crate) wall_count: usize,
@@ -438,6 +441,8 @@ impl World {
             name: world.name.clone(),
             width,
             height,
+            unit_word: world.units.word(),
+            unit_inches: check.scale as f32,
             statics,
             wall_count,
             start_position,
