@@ -25,8 +25,9 @@ fn reproduce_writes_the_report_and_the_same_numbers_whatever_the_thread_count() 
         "report.md",
         "results.json",
         "results.csv",
-        "pictures/mc91-curve-1-finder.svg",
-        "pictures/m97-bars-1.svg",
+        "report.html",
+        "pictures/mc91-curve-finder.svg",
+        "pictures/m97-bars-3-against-6-behaviors-per-map-distance-travelled-ft.svg",
         "pictures/m97-trajectory-sparse-6.svg",
     ] {
         assert!(one.join(file).is_file(), "{file} missing");
@@ -125,7 +126,7 @@ fn a_bad_study_is_rejected_before_any_run_with_file_and_line() {
 fn ab_prints_direction_aware_verdicts_and_writes_per_seed_json_with_provenance() {
     let directory = scratch("ab", false);
     std::fs::create_dir_all(&directory).unwrap();
-    let (json, csv, plot) = (directory.join("ab.json"), directory.join("ab.csv"), directory.join("ab.svg"));
+    let (json, csv, html) = (directory.join("ab.json"), directory.join("ab.csv"), directory.join("ab.html"));
     let ab = |seeds: &str, extra: &[&str]| {
         let mut arguments = vec![
             "ab",
@@ -145,7 +146,7 @@ fn ab_prints_direction_aware_verdicts_and_writes_per_seed_json_with_provenance()
         arguments.extend_from_slice(extra);
         subsume(&arguments)
     };
-    let output = ab("12", &["--json", path_str(&json), "--csv", path_str(&csv), "--plot", path_str(&plot)]);
+    let output = ab("12", &["--json", path_str(&json), "--csv", path_str(&csv), "--html", path_str(&html)]);
     assert!(output.status.success(), "{}", text(&output));
     let shown = text(&output);
     // Stall moves are fewer-is-better: marked v, and judged better or worse, never "ahead".
@@ -185,7 +186,35 @@ fn ab_prints_direction_aware_verdicts_and_writes_per_seed_json_with_provenance()
     let lines = std::fs::read_to_string(&csv).unwrap();
     assert!(lines.starts_with("world,a,b,measure,seed,a_value,b_value\n"));
     assert!(lines.lines().count() > 12 * 10);
-    assert!(std::fs::read_to_string(&plot).unwrap().starts_with("<svg"));
+    // The page: every comparison links to its paired runs, and both arms replay side by side.
+    let page = std::fs::read_to_string(&html).unwrap();
+    let rows = comparisons.len();
+    assert_eq!(page.matches("seeds</a></td>").count(), rows, "a runs link per comparison row");
+    assert_eq!(page.matches("<details id=\"ab-1-comparison-").count(), rows);
+    assert_eq!(page.matches("class=\"replay\"").count(), 1);
+    assert!(page.contains("\"title\":\"A: architectures/obelix6.arch, seed 1\""), "arm A in the replay");
+    assert!(page.contains("\"title\":\"B: architectures/obelix3.arch, seed 1\""), "arm B in the replay");
+    // Curves only of behaviors both arms have, and a refusal before running when there are none.
+    let plot = directory.join("ab.svg");
+    let refused = ab("2", &["--plot", path_str(&plot)]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(text(&refused).contains("share no behavior"), "{}", text(&refused));
+    let shared = subsume(&[
+        "ab",
+        "obelix3",
+        "obelix3_weighted",
+        "--world",
+        "original",
+        "--seeds",
+        "3",
+        "--quiet",
+        "--plot",
+        path_str(&plot),
+    ]);
+    assert!(shared.status.success(), "{}", text(&shared));
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.contains("obelix3 vs obelix3_weighted on original") || svg.contains("A vs B on original"), "{svg}");
+    assert!(svg.contains(r#"stroke-dasharray="7 4""#), "B is dashed");
     // Two seeds: numbers, but no verdict.
     let output = ab("2", &[]);
     assert!(output.status.success(), "{}", text(&output));

@@ -4,12 +4,14 @@
 //! per-seed values and the provenance needed to recompute anything (the JSON and CSV schema
 //! is in docs/ab.md).
 
+use crate::html::replay::{replay_section, ReplayArm};
+use crate::html::report::{report_page, ReportReplay, StudySection};
 use crate::inputs::{architecture_of_file, is_bare_name, read_text, setup_error, world_text};
 use crate::output::{check_destinations, print_stdout, write_file};
 use crate::pictures::encode_for_path;
 use crate::study::execute::{run_jobs, Execution};
 use crate::study::file::{fingerprint, measure_names, Comparison, Expectation, Experiment, Study};
-use crate::study::plots::learning_curves;
+use crate::study::plots::{learning_curves, CurveSeries, LineStyle};
 use crate::study::readings::Reading;
 use crate::study::stats::{
     interquartile_estimate, performance_profile, Estimate, Paired, Verdict, DEFAULT_MIN_PAIRS, DEFAULT_RELATIVE_MARGIN,
@@ -21,7 +23,7 @@ use std::fmt::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::AtomicBool;
-use subsume_runtime::run::experiment::{ExperimentSetup, NamedText};
+use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, RunOptions};
 use subsume_runtime::run::measure_info::{measure_info, measure_label, Direction};
 use subsume_runtime::run::report::curve_spacing;
 
@@ -74,9 +76,17 @@ pub struct AbArguments {
     /// Write every per-seed value as CSV (world, a, b, measure, seed, a_value, b_value).
     #[arg(long)]
     pub csv: Option<PathBuf>,
-    /// Draw every arm's learning curves, per behavior, on the first world (`.svg` or `.png`).
+    /// Draw the learning curves of the behaviors every arm has, on the first world: colour by
+    /// behavior, A solid and B dashed (`.svg`, `.png` or `.pdf`).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Write the report as one self-contained HTML page: every comparison with the paired runs
+    /// behind it, and the arms replayed side by side on the `--replay-seeds`.
+    #[arg(long)]
+    pub html: Option<PathBuf>,
+    /// The seeds the HTML page replays, every arm side by side on each world: `1`, `1,2`, `none`.
+    #[arg(long, default_value = "1", value_parser = crate::commands::studies::parse_seed_list)]
+    pub replay_seeds: crate::commands::studies::SeedList,
     /// Worker threads; results do not depend on it.
     #[arg(long, value_parser = crate::commands::limits::jobs)]
     pub jobs: Option<usize>,
@@ -176,6 +186,7 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
         ("--json", &arguments.json),
         ("--csv", &arguments.csv),
         ("--plot", &arguments.plot),
+        ("--html", &arguments.html),
         ("--profile", &arguments.profile),
     ]
     .into_iter()
@@ -205,6 +216,19 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
             overrides,
         });
         compiled.push((plan, profile));
+    }
+    if arguments.plot.is_some() {
+        let names = |plan: &subsume_dsl::plan::Plan| {
+            plan.behaviors.iter().map(|behavior| behavior.name.clone()).collect::<Vec<_>>()
+        };
+        let first = compiled.first().map(|(plan, _)| names(plan)).unwrap_or_default();
+        if !first.iter().any(|behavior| compiled.iter().all(|(plan, _)| names(plan).contains(behavior))) {
+            return Err(
+                "--plot: the architectures share no behavior, and one behavior's reward says nothing about another's; \
+                 compare their measures instead (the table, or --html)"
+                    .into(),
+            );
+        }
     }
     let mut studies = Vec::new();
     let mut worlds = Vec::new();
@@ -366,24 +390,55 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
         write_file(path, text.as_bytes(), arguments.force)?;
     }
     if let (Some(path), Some(summary), Some(world)) = (&arguments.plot, summaries.first(), worlds.first()) {
-        // Each architecture's own behaviors' reward curves: comparable within an arm only, so
-        // every series is named by arm and behavior.
+        // Only the behaviors every arm has are comparable: a behavior's reward is its own.
+        // Colour is the behavior, the line style the arm (A solid, B dashed, then dotted).
+        let styles = ["", "7 4", "2 3", "8 3 2 3"];
         let mut series = Vec::new();
-        for arm in &arms {
-            if let Some(experiment) = summary.experiments.get(&arm.id) {
-                for (behavior, curve) in &experiment.curves {
-                    series.push((format!("{}: {behavior}", arm.id), curve.clone()));
+        for (behavior_index, behavior) in shared_behaviors(&arms, summary).iter().enumerate() {
+            for (arm_index, arm) in arms.iter().enumerate() {
+                if let Some(curve) =
+                    summary.experiments.get(&arm.id).and_then(|experiment| experiment.curves.get(behavior))
+                {
+                    series.push(CurveSeries {
+                        label: format!(
+                            "{} ({}): {behavior}",
+                            arm.id,
+                            ["A", "B", "C", "D"].get(arm_index).unwrap_or(&"")
+                        ),
+                        points: curve.clone(),
+                        style: LineStyle {
+                            colour: crate::pictures::palette::colour(behavior_index),
+                            dash: styles[arm_index % styles.len()],
+                        },
+                    });
                 }
             }
         }
         let every = curve_spacing(world.trials, world.steps) as f64;
-        let title = format!("Average reward so far, per arm and behavior, on {}", world.name);
-        let svg = learning_curves(&title, "average reward so far", &series, every);
+        let names: Vec<&str> = arms.iter().map(|arm| arm.id.as_str()).collect();
+        let title = format!("{} on {}: reward so far of the behaviors they share", names.join(" vs "), world.name);
+        let svg = learning_curves(&title, "reward so far (per move)", &series, every);
         write_file(path, &encode_for_path(&svg, path)?, arguments.force)?;
+    }
+    if let Some(path) = &arguments.html {
+        write_file(path, html_report(&arms, &worlds, &studies, &summaries, arguments)?.as_bytes(), arguments.force)?;
     }
     // Printed after every file is written, so that a closed pipe loses nothing.
     print_stdout(&shown)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The behaviors (by name) whose learning curves every arm has, in the first arm's order.
+fn shared_behaviors(arms: &[ArmRecord], summary: &StudySummary) -> Vec<String> {
+    let curves_of = |arm: &ArmRecord| {
+        summary
+            .experiments
+            .get(&arm.id)
+            .map(|experiment| experiment.curves.keys().cloned().collect::<Vec<_>>())
+            .unwrap_or_default()
+    };
+    let Some(first) = arms.first() else { return Vec::new() };
+    curves_of(first).into_iter().filter(|behavior| arms.iter().all(|arm| curves_of(arm).contains(behavior))).collect()
 }
 
 fn overrides_note(overrides: &[String]) -> String {
@@ -415,6 +470,121 @@ fn record<'a>(world: &'a str, result: &'a ComparisonResult, iqm: bool) -> Compar
     }
 }
 
+/// The page of `--html`: per world, the comparisons as a table whose rows link to the paired
+/// runs behind them, and every arm replayed side by side on each replay seed.
+fn html_report(
+    arms: &[ArmRecord],
+    worlds: &[WorldRecord],
+    studies: &[Study],
+    summaries: &[StudySummary],
+    arguments: &AbArguments,
+) -> Result<String, String> {
+    let mut preamble = String::from("# subsume A/B comparison\n\n");
+    for arm in arms {
+        let _ = writeln!(preamble, "- {} = `{}`{}", arm.id, arm.architecture, overrides_note(&arm.overrides));
+    }
+    let mut sections = Vec::new();
+    for ((world, study), summary) in worlds.iter().zip(studies).zip(summaries) {
+        let mut markdown = format!(
+            "## {}\n\nOn `{}` ({}): protocol {}, {} trials x {} moves, {} paired seeds.\n\n\
+             | measure | better | A mean [95% CI] | B mean [95% CI] | A - B [95% CI] | P pair | P all | verdict | runs |\n\
+             |---|---|---|---|---|---|---|---|---|\n",
+            summary.name, world.path, world.name, world.protocol, world.trials, world.steps, arguments.seeds
+        );
+        for (index, result) in summary.comparisons.iter().enumerate() {
+            let cells = comparison_cells(result, arguments.iqm);
+            let better = match cells.direction {
+                "^" => "higher",
+                "v" => "lower",
+                _ => "neither",
+            };
+            let _ = writeln!(
+                markdown,
+                "| {} ({} vs {}) | {better} | {} | {} | {} | {:.2} | {:.2} | {} | [{} seeds](report.html#{}) |",
+                cells.measure,
+                result.comparison.a,
+                result.comparison.b,
+                cells.a,
+                cells.b,
+                cells.difference,
+                result.paired.p_improvement_paired,
+                result.paired.p_improvement_unpaired,
+                cells.verdict,
+                result.seeds.len(),
+                crate::study::write::comparison_anchor(&summary.name, index)
+            );
+        }
+        let mut replays = Vec::new();
+        for seed in &arguments.replay_seeds.0 {
+            let traces: Vec<(String, subsume_runtime::run::trace::Trace)> = study
+                .experiments
+                .iter()
+                .map(|experiment| {
+                    let output = experiment.setup.run(*seed, RunOptions { record_trace: true, reload_tables: None });
+                    output
+                        .trace
+                        .map(|trace| (experiment.label.clone(), trace))
+                        .ok_or("internal error: no trace recorded")
+                })
+                .collect::<Result<_, _>>()?;
+            let replay_arms: Vec<ReplayArm> = traces
+                .iter()
+                .map(|(label, trace)| ReplayArm { title: format!("{label}, seed {seed}"), trace })
+                .collect();
+            replays.push(ReportReplay {
+                experiments: study.experiments.iter().map(|experiment| experiment.id.clone()).collect(),
+                seed: *seed,
+                html: replay_section(&format!("{}-{seed}", summary.name), &replay_arms)?,
+            });
+        }
+        sections.push(StudySection { summary, markdown, figures: Vec::new(), replays });
+    }
+    Ok(report_page("subsume A/B comparison", &preamble, &sections, ""))
+}
+
+/// One comparison's cells, as the table and the page show them.
+struct Cells {
+    direction: &'static str,
+    measure: String,
+    a: String,
+    b: String,
+    difference: String,
+    verdict: String,
+}
+
+fn comparison_cells(result: &ComparisonResult, iqm: bool) -> Cells {
+    let direction = match measure_info(&result.comparison.measure).map(|(info, _)| info.direction) {
+        Some(Direction::HigherIsBetter) => "^",
+        Some(Direction::LowerIsBetter) => "v",
+        _ => " ",
+    };
+    let constant = |values: &[f64]| values.len() > 1 && values.iter().all(|value| *value == values[0]);
+    let note = match (constant(&result.a_values), constant(&result.b_values), result.paired.verdict) {
+        (_, _, Verdict::Constant) => "",
+        (true, true, _) => " (both arms constant)",
+        (true, false, _) => " (A constant)",
+        (false, true, _) => " (B constant)",
+        _ => "",
+    };
+    let iqm = if iqm {
+        format!(
+            "  IQM {} / {}",
+            format_estimate(&interquartile_estimate(&result.a_values)),
+            format_estimate(&interquartile_estimate(&result.b_values))
+        )
+    } else {
+        String::new()
+    };
+    Cells {
+        direction,
+        measure: measure_label(&result.comparison.measure),
+        a: format_estimate(&result.a_estimate),
+        b: format_estimate(&result.b_estimate),
+        difference: format_estimate(&result.paired.difference),
+        verdict: format!("{}{note}{iqm}", result.paired.verdict.describe()),
+    }
+}
+
 fn print_world(out: &mut String, world: &WorldRecord, summary: &StudySummary, arguments: &AbArguments) {
     let _ = writeln!(
         out,
@@ -432,38 +602,17 @@ fn print_world(out: &mut String, world: &WorldRecord, summary: &StudySummary, ar
                 pair.0, pair.1, "measure", "A mean [95% CI]", "B mean [95% CI]", "A - B [95% CI]", "P pair", "P all"
             );
         }
-        let direction = match measure_info(&result.comparison.measure).map(|(info, _)| info.direction) {
-            Some(Direction::HigherIsBetter) => "^",
-            Some(Direction::LowerIsBetter) => "v",
-            _ => " ",
-        };
-        let constant = |values: &[f64]| values.len() > 1 && values.iter().all(|value| *value == values[0]);
-        let note = match (constant(&result.a_values), constant(&result.b_values), result.paired.verdict) {
-            (_, _, Verdict::Constant) => "",
-            (true, true, _) => " (both arms constant)",
-            (true, false, _) => " (A constant)",
-            (false, true, _) => " (B constant)",
-            _ => "",
-        };
-        let iqm = if arguments.iqm {
-            format!(
-                "  IQM {} / {}",
-                format_estimate(&interquartile_estimate(&result.a_values)),
-                format_estimate(&interquartile_estimate(&result.b_values))
-            )
-        } else {
-            String::new()
-        };
+        let cells = comparison_cells(result, arguments.iqm);
         let _ = writeln!(
             out,
-            "{:<46} {:>24} {:>24} {:>24} {:>7.2} {:>7.2}  {}{note}{iqm}",
-            format!("{direction} {}", measure_label(&result.comparison.measure)),
-            format_estimate(&result.a_estimate),
-            format_estimate(&result.b_estimate),
-            format_estimate(&result.paired.difference),
+            "{:<46} {:>24} {:>24} {:>24} {:>7.2} {:>7.2}  {}",
+            format!("{} {}", cells.direction, cells.measure),
+            cells.a,
+            cells.b,
+            cells.difference,
             result.paired.p_improvement_paired,
             result.paired.p_improvement_unpaired,
-            result.paired.verdict.describe()
+            cells.verdict
         );
     }
     let _ = writeln!(

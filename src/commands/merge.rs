@@ -25,9 +25,8 @@ pub struct MergeArguments {
     /// Replace an existing report in `--out`.
     #[arg(long)]
     pub force: bool,
-    /// Also write every picture as PNG.
-    #[arg(long)]
-    pub png: bool,
+    #[command(flatten)]
+    pub report: crate::commands::studies::ReportOptions,
     /// Treat each study's comparisons as one family under Holm's correction (as the shards'
     /// command line said).
     #[arg(long)]
@@ -107,6 +106,6 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
     let table = readings.filter(|readings| readings.len() > 1).map(|readings| robustness(&readings, &summaries));
     let (studies, summaries): (Vec<_>, Vec<_>) =
         studies.into_iter().zip(summaries).filter(|(study, _)| study.reading.is_default()).unzip();
-    write_report(&studies, &summaries, &arguments.out, arguments.png, table.as_ref())?;
+    write_report(&studies, &summaries, &arguments.out, &arguments.report, table.as_ref())?;
     Ok(ExitCode::SUCCESS)
 }

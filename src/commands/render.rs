@@ -2,7 +2,7 @@
 
 use crate::inputs::{load_body, load_world};
 use crate::output::write_file;
-use crate::pictures::encode_for_path;
+use crate::pictures::encode_at;
 use crate::pictures::map::{map_svg, PathColour, TrialView};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -12,7 +12,7 @@ use subsume_runtime::run::trace::Trace;
 pub struct RenderArguments {
     /// A world file (`.toml`).
     pub world: PathBuf,
-    /// The picture to write: `.svg`, or `.png`.
+    /// The picture to write: `.svg`, `.png` or `.pdf`.
     #[arg(short, long)]
     pub output: PathBuf,
     /// A trace written by `subsume run --trace`: adds the paths and the coverage grid.
@@ -31,6 +31,9 @@ pub struct RenderArguments {
     /// The robot profile whose body and sonars are drawn.
     #[arg(long, default_value = "obelix")]
     pub robot: String,
+    /// Pixels per inch of a PNG (the map is about 12 in wide at its own size).
+    #[arg(long, default_value_t = crate::pictures::DEFAULT_PNG_DPI, value_parser = crate::commands::studies::parse_dpi)]
+    pub dpi: f32,
     /// Overwrite the picture if it exists.
     #[arg(long)]
     pub force: bool,
@@ -70,7 +73,7 @@ pub fn run(arguments: &RenderArguments) -> Result<ExitCode, String> {
         }
         None => map_svg(&world, &body, None, &world.name),
     };
-    write_file(&arguments.output, &encode_for_path(&svg, &arguments.output)?, arguments.force)?;
+    write_file(&arguments.output, &encode_at(&svg, &arguments.output, arguments.dpi)?, arguments.force)?;
     crate::say!("wrote {}", arguments.output.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -1,16 +1,18 @@
 //! Running studies from the command line: `subsume reproduce`, `subsume study`, and the
 //! shared machinery of seeds, shards, journals, interruption, and the report on disk.
 
+use crate::html::replay::{replay_section, ReplayArm};
+use crate::html::report::{report_page, ReportFigure, ReportReplay, StudySection};
 use crate::output::{print_stdout, write_file};
-use crate::pictures::encode_for_path;
+use crate::pictures::encode_at;
 use crate::pictures::map::{map_svg, PathColour, TrialView};
 use crate::study::execute::{read_journal, repair_journal, run_jobs, Execution, SeedRuns};
 use crate::study::file::Study;
-use crate::study::plots::{bar_chart, learning_curves};
+use crate::study::plots::{bar_chart, learning_curves, Bar, CurveSeries, LineStyle};
 use crate::study::readings::Reading;
 use crate::study::robustness::{robustness, Robustness};
 use crate::study::summary::{summarise, StudySummary};
-use crate::study::write::{comparisons_csv, csv, json, markdown};
+use crate::study::write::{comparisons_csv, csv, json, markdown_preamble, study_markdown};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -19,6 +21,7 @@ use std::time::Instant;
 use subsume_runtime::run::experiment::RunOptions;
 use subsume_runtime::run::measure_info::measure_label;
 use subsume_runtime::run::report::curve_spacing;
+use subsume_runtime::run::trace::Trace;
 
 #[derive(clap::Args, Clone)]
 pub struct StudyOptions {
@@ -43,12 +46,54 @@ pub struct StudyOptions {
     /// Run only the K-th of N disjoint slices of the seeds, writing a partial result to merge.
     #[arg(long, value_name = "K/N", value_parser = parse_shard)]
     pub shard: Option<(usize, usize)>,
-    /// Also write every picture as PNG.
-    #[arg(long)]
-    pub png: bool,
+    #[command(flatten)]
+    pub report: ReportOptions,
     /// Treat each study's comparisons as one family under Holm's correction.
     #[arg(long)]
     pub holm: bool,
+}
+
+/// What the report keeps besides its tables: PNG copies, and which seeds it replays.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ReportOptions {
+    /// Also write every picture as PNG and as PDF.
+    #[arg(long)]
+    pub png: bool,
+    /// Pixels per inch of the PNGs (a figure is 7.5 in wide at its own size).
+    #[arg(long, default_value_t = crate::pictures::DEFAULT_PNG_DPI, value_parser = parse_dpi)]
+    pub png_dpi: f32,
+    /// The seeds whose runs `report.html` replays, for every experiment the study draws a
+    /// trajectory of: `1`, `1,2,5`, or `none`. Each replay of 10,000 moves adds about 0.35 MB.
+    #[arg(long, default_value = "1", value_parser = parse_seed_list)]
+    pub replay_seeds: SeedList,
+}
+
+/// A resolution from 24 to 1200 pixels per inch.
+pub fn parse_dpi(text: &str) -> Result<f32, String> {
+    match text.trim().parse::<f32>() {
+        Ok(dpi) if (24.0..=1200.0).contains(&dpi) => Ok(dpi),
+        _ => Err(format!("`{text}`: give pixels per inch from 24 to 1200")),
+    }
+}
+
+/// A list of seeds given on the command line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SeedList(pub Vec<u64>);
+
+pub fn parse_seed_list(text: &str) -> Result<SeedList, String> {
+    if text.trim() == "none" {
+        return Ok(SeedList(Vec::new()));
+    }
+    let seeds = text
+        .split(',')
+        .map(|seed| {
+            seed.trim().parse::<u64>().map_err(|_| format!("`{seed}` is not a seed; give seeds as 1,2,3 or `none`"))
+        })
+        .collect::<Result<Vec<u64>, String>>()?;
+    if seeds.len() > 100 {
+        return Err("at most 100 replay seeds (each replay is kept in the page)".into());
+    }
+    Ok(SeedList(seeds))
 }
 
 fn parse_shard(text: &str) -> Result<(usize, usize), String> {
@@ -178,7 +223,7 @@ pub fn run_studies(
     // The report is the default reading's; the other readings appear in the robustness table.
     let (studies, summaries): (Vec<Study>, Vec<StudySummary>) =
         studies.into_iter().zip(summaries).filter(|(study, _)| study.reading.is_default()).unzip();
-    write_report(&studies, &summaries, out, options.png, table.as_ref())?;
+    write_report(&studies, &summaries, out, &options.report, table.as_ref())?;
     crate::say!(
         "{} seeds per experiment in {:.1} s; report in {}",
         options.seeds,
@@ -239,34 +284,22 @@ fn prepare_output_directory(out: &Path, options: &StudyOptions) -> Result<(), St
     Ok(())
 }
 
-/// Writes report.md, results.json, results.csv and the pictures, and prints the report.
+/// Writes report.md, report.html, results.json, results.csv and the pictures, and prints the
+/// report.
 pub fn write_report(
     studies: &[Study],
     summaries: &[StudySummary],
     out: &Path,
-    png: bool,
+    options: &ReportOptions,
     robustness: Option<&Robustness>,
 ) -> Result<(), String> {
-    let mut report = markdown(summaries, "");
-    if let Some(table) = robustness {
-        report.push_str(&table.markdown());
-    }
-    write_file(&out.join("report.md"), report.as_bytes(), true)?;
-    write_file(&out.join("results.json"), json(summaries, robustness)?.as_bytes(), true)?;
-    write_file(&out.join("results.csv"), csv(summaries).as_bytes(), true)?;
-    write_file(&out.join("comparisons.csv"), comparisons_csv(summaries).as_bytes(), true)?;
+    let mut report = markdown_preamble("");
+    let tail = robustness.map_or(String::new(), Robustness::markdown);
     let pictures = out.join("pictures");
-    let mut written = Vec::new();
-    let mut save = |name: String, svg: String| -> Result<(), String> {
-        for extension in if png { vec!["svg", "png"] } else { vec!["svg"] } {
-            let path = pictures.join(format!("{name}.{extension}"));
-            write_file(&path, &encode_for_path(&svg, &path)?, true)?;
-        }
-        written.push(name);
-        Ok(())
-    };
+    let mut sections = Vec::new();
     for (study, summary) in studies.iter().zip(summaries) {
-        for (index, curve) in study.curves.iter().enumerate() {
+        let mut figures: Vec<(String, ReportFigure)> = Vec::new();
+        for curve in &study.curves {
             let series: Vec<_> = curve
                 .experiments
                 .iter()
@@ -274,53 +307,137 @@ pub fn write_report(
                     let experiment = summary.experiments.get(id)?;
                     Some((experiment.label.clone(), experiment.curves.get(&curve.behavior)?.clone()))
                 })
+                .enumerate()
+                .map(|(index, (label, points))| CurveSeries { label, points, style: LineStyle::nth(index) })
                 .collect();
             let every = study
                 .experiments
                 .iter()
                 .find(|experiment| curve.experiments.contains(&experiment.id))
                 .map_or(1.0, |experiment| curve_spacing(experiment.setup.trials(), experiment.setup.steps()) as f64);
-            save(
-                format!("{}-curve-{}-{}", study.name, index + 1, curve.behavior),
-                learning_curves(&curve.title, &format!("{} average reward so far", curve.behavior), &series, every),
-            )?;
+            let y_label = format!("{} reward so far (per move)", curve.behavior.to_uppercase());
+            let svg = learning_curves(&curve.title, &y_label, &series, every);
+            let name = format!("{}-curve-{}", study.name, safe_file_part(&curve.behavior));
+            figures.push((name, ReportFigure { title: curve.title.clone(), svg, caption: CURVE_CAPTION.into() }));
         }
-        for (index, chart) in study.bars.iter().enumerate() {
+        for chart in &study.bars {
             let bars: Vec<_> = chart
                 .experiments
                 .iter()
                 .filter_map(|id| {
                     let experiment = summary.experiments.get(id)?;
-                    Some((experiment.label.clone(), *experiment.measures.get(&chart.measure)?))
+                    let estimate = *experiment.measures.get(&chart.measure)?;
+                    // Grouped by world; the bar is the experiment without its world's name.
+                    let series = experiment
+                        .label
+                        .replace(&format!(", {}", experiment.world), "")
+                        .replace(&format!("{}, ", experiment.world), "");
+                    Some(Bar { group: experiment.world.clone(), series, estimate })
                 })
                 .collect();
-            save(
-                format!("{}-bars-{}", study.name, index + 1),
-                bar_chart(&chart.title, &measure_label(&chart.measure), &bars),
-            )?;
+            let svg = bar_chart(&chart.title, &measure_label(&chart.measure), &bars);
+            let name = format!("{}-bars-{}", study.name, safe_file_part(&chart.title));
+            figures.push((name, ReportFigure { title: chart.title.clone(), svg, caption: BAR_CAPTION.into() }));
         }
+        let mut replays = Vec::new();
         for index in &study.trajectories {
             let experiment = &study.experiments[*index];
-            let svg = trajectory_picture(study, *index)?;
-            save(format!("{}-trajectory-{}", study.name, experiment.id), svg)?;
+            let (svg, trace) = trajectory_picture(study, *index, 1)?;
+            let caption = "the last trial of seed 1; the path is coloured by the behavior in control".to_string();
+            let title = format!("{}: trajectory", experiment.label);
+            figures
+                .push((format!("{}-trajectory-{}", study.name, experiment.id), ReportFigure { title, svg, caption }));
+            for seed in &options.replay_seeds.0 {
+                let trace = if *seed == 1 { trace.clone() } else { trajectory_picture(study, *index, *seed)?.1 };
+                let title = format!("{}, seed {seed}", experiment.label);
+                let arm = ReplayArm { title, trace: &trace };
+                let id = format!("{}-{}-{seed}", study.name, experiment.id);
+                replays.push(ReportReplay {
+                    experiments: vec![experiment.id.clone()],
+                    seed: *seed,
+                    html: replay_section(&id, &[arm])?,
+                });
+            }
         }
+        // Names come from titles; two alike get a number.
+        let mut seen: Vec<String> = Vec::new();
+        for (name, _) in figures.iter_mut() {
+            let base = name.clone();
+            let mut number = 1;
+            while seen.contains(name) {
+                number += 1;
+                *name = format!("{base}-{number}");
+            }
+            seen.push(name.clone());
+        }
+        let mut markdown = study_markdown(summary);
+        if !figures.is_empty() {
+            markdown.push_str("### Figures\n\n");
+            for (name, figure) in &figures {
+                markdown.push_str(&format!("- [{}](pictures/{name}.svg): {}\n", figure.title, figure.caption));
+            }
+            markdown.push('\n');
+        }
+        report.push_str(&markdown);
+        for (name, figure) in &figures {
+            for extension in if options.png { vec!["svg", "png", "pdf"] } else { vec!["svg"] } {
+                let path = pictures.join(format!("{name}.{extension}"));
+                write_file(&path, &encode_at(&figure.svg, &path, options.png_dpi)?, true)?;
+            }
+        }
+        // The page repeats the study's Markdown without its list of picture files.
+        sections.push(StudySection {
+            summary,
+            markdown: study_markdown(summary),
+            figures: figures.into_iter().map(|(_, figure)| figure).collect(),
+            replays,
+        });
     }
+    report.push_str(&tail);
+    write_file(&out.join("report.md"), report.as_bytes(), true)?;
+    let page = report_page("subsume reproduction report", &markdown_preamble(""), &sections, &tail);
+    write_file(&out.join("report.html"), page.as_bytes(), true)?;
+    write_file(&out.join("results.json"), json(summaries, robustness)?.as_bytes(), true)?;
+    write_file(&out.join("results.csv"), csv(summaries).as_bytes(), true)?;
+    write_file(&out.join("comparisons.csv"), comparisons_csv(summaries).as_bytes(), true)?;
     // Printed after every file is written, so that a closed pipe loses nothing.
     print_stdout(&report)
 }
 
-/// The robot's path and coverage in the last trial of seed 1 of one experiment (after its
-/// source experiment, for a transfer experiment, so that it loads the same tables).
-fn trajectory_picture(study: &Study, index: usize) -> Result<String, String> {
+/// What a learning curve's band is.
+const CURVE_CAPTION: &str = "mean over seeds; the band is the 95% confidence interval of the mean at each point";
+/// What a bar chart's whiskers are.
+const BAR_CAPTION: &str = "mean over seeds; whiskers are 95% confidence intervals of the mean (Student t, or a percentile bootstrap for a bounded measure)";
+
+/// A measure or title as part of a file name: letters, digits and `-` only.
+fn safe_file_part(text: &str) -> String {
+    // A leading citation (`[M97] ...`) repeats the study's name.
+    let text = match text.trim_start().strip_prefix('[').and_then(|rest| rest.split_once(']')) {
+        Some((_, rest)) => rest,
+        None => text,
+    };
+    let mut part: String =
+        text.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '-' }).collect();
+    while part.contains("--") {
+        part = part.replace("--", "-");
+    }
+    part.trim_matches('-').chars().take(60).collect()
+}
+
+/// The robot's path and coverage in the last trial of `seed` of one experiment (after its
+/// source experiment, for a transfer experiment, so that it loads the same tables), and the
+/// run's trace.
+fn trajectory_picture(study: &Study, index: usize, seed: u64) -> Result<(String, Trace), String> {
     let experiment = &study.experiments[index];
     let tables = experiment.load_tables_from.map(|source| {
-        study.experiments[source].setup.run(1, RunOptions { record_trace: false, reload_tables: None }).tables()
+        study.experiments[source].setup.run(seed, RunOptions { record_trace: false, reload_tables: None }).tables()
     });
-    let output = experiment.setup.run(1, RunOptions { record_trace: true, reload_tables: tables.as_ref() });
+    let output = experiment.setup.run(seed, RunOptions { record_trace: true, reload_tables: tables.as_ref() });
     let trace = output.trace.ok_or("internal error: no trace recorded")?;
     let trial = trace.trials.last().ok_or("internal error: an empty trace")?;
-    let world = experiment.setup.world_for(1);
-    let title = format!("{}: trial {} of seed 1", experiment.label, trace.trials.len());
+    let world = experiment.setup.world_for(seed);
+    let title = format!("{}: trial {} of seed {seed}", experiment.label, trace.trials.len());
     let view = TrialView { trace: &trace, trial, colour: PathColour::Behavior };
-    Ok(map_svg(&world, experiment.setup.body(), Some(&view), &title))
+    let svg = map_svg(&world, experiment.setup.body(), Some(&view), &title);
+    Ok((svg, trace))
 }

@@ -1,1 +1,154 @@
-//! The HTML report (later in this change).
+//! `report.html`: the report of `reproduce`, `study` and `ab` as one page. Its text and tables
+//! are `report.md`'s own Markdown, rendered (so the two never disagree), with every figure
+//! inline, the paired runs behind each comparison, and replays of the kept seeds.
+
+use crate::html::page;
+use crate::pictures::palette::escape;
+use crate::study::summary::StudySummary;
+use crate::study::write::{comparison_anchor, format_number};
+use std::fmt::Write;
+
+/// A figure of the report, drawn as SVG.
+pub struct ReportFigure {
+    pub title: String,
+    pub svg: String,
+    pub caption: String,
+}
+
+/// A replay kept for one seed of one experiment, or of several side by side (an HTML fragment
+/// of the replay viewer).
+pub struct ReportReplay {
+    pub experiments: Vec<String>,
+    pub seed: u64,
+    pub html: String,
+}
+
+impl ReportReplay {
+    fn anchor(&self, study: &str) -> String {
+        replay_anchor(study, &self.experiments.join("-vs-"), self.seed)
+    }
+}
+
+/// One study's part of the page.
+pub struct StudySection<'a> {
+    pub summary: &'a StudySummary,
+    /// The study's part of `report.md`.
+    pub markdown: String,
+    pub figures: Vec<ReportFigure>,
+    pub replays: Vec<ReportReplay>,
+}
+
+/// An id that every browser accepts in a fragment: letters, digits, `-` and `_`.
+pub fn anchor_safe(text: &str) -> String {
+    text.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '-' }).collect()
+}
+
+fn replay_anchor(study: &str, experiment: &str, seed: u64) -> String {
+    format!("{}-replay-{}-seed-{seed}", anchor_safe(study), anchor_safe(experiment))
+}
+
+/// Markdown as HTML, with links into `report.html` made links within the page.
+fn rendered(markdown: &str) -> String {
+    let parser = pulldown_cmark::Parser::new_ext(markdown, pulldown_cmark::Options::ENABLE_TABLES);
+    let mut html = String::new();
+    pulldown_cmark::html::push_html(&mut html, parser);
+    html.replace("href=\"report.html#", "href=\"#")
+}
+
+/// The whole page: the preamble, each study with its figures, runs and replays, then `tail`
+/// (the robustness table of `reproduce`), all in Markdown but the figures and replays.
+pub fn report_page(title: &str, preamble: &str, sections: &[StudySection], tail: &str) -> String {
+    let mut body = rendered(preamble);
+    let mut with_replays = false;
+    if sections.len() > 1 {
+        body.push_str("<nav><p>Studies: ");
+        let links: Vec<String> = sections
+            .iter()
+            .map(|section| {
+                format!("<a href=\"#{}\">{}</a>", anchor_safe(&section.summary.name), escape(&section.summary.name))
+            })
+            .collect();
+        body.push_str(&links.join(" · "));
+        body.push_str("</p></nav>\n");
+    }
+    for section in sections {
+        let summary = section.summary;
+        let _ = writeln!(body, "<section id=\"{}\">", anchor_safe(&summary.name));
+        body.push_str(&rendered(&section.markdown));
+        if !section.figures.is_empty() {
+            let _ = writeln!(body, "<h3>Figures</h3>");
+            for figure in &section.figures {
+                let _ = writeln!(
+                    body,
+                    "<figure>\n{}<figcaption>{}: {}</figcaption>\n</figure>",
+                    figure.svg,
+                    escape(&figure.title),
+                    escape(&figure.caption)
+                );
+            }
+        }
+        if !summary.comparisons.is_empty() {
+            let _ = writeln!(body, "<h3>The runs behind each comparison</h3>");
+            for (index, result) in summary.comparisons.iter().enumerate() {
+                let comparison = &result.comparison;
+                let _ = writeln!(
+                    body,
+                    "<details id=\"{}\"><summary>{} ({}): <code>{}</code> of <code>{}</code> against <code>{}</code>, {} paired seeds</summary>",
+                    comparison_anchor(&summary.name, index),
+                    escape(&comparison.claim),
+                    escape(&comparison.source),
+                    escape(&comparison.measure),
+                    escape(&comparison.a),
+                    escape(&comparison.b),
+                    result.seeds.len()
+                );
+                let _ =
+                    writeln!(body, "<table><tr><th>seed</th><th>A</th><th>B</th><th>A - B</th><th>replays</th></tr>");
+                for ((seed, a), b) in result.seeds.iter().zip(&result.a_values).zip(&result.b_values) {
+                    let links: Vec<String> = section
+                        .replays
+                        .iter()
+                        .filter(|replay| {
+                            replay.seed == *seed
+                                && (replay.experiments.contains(&comparison.a)
+                                    || replay.experiments.contains(&comparison.b))
+                        })
+                        .map(|replay| {
+                            format!(
+                                "<a href=\"#{}\">{}</a>",
+                                replay.anchor(&summary.name),
+                                escape(&replay.experiments.join(" | "))
+                            )
+                        })
+                        .collect();
+                    let _ = writeln!(
+                        body,
+                        "<tr><td class=\"number\">{seed}</td><td class=\"number\">{}</td><td class=\"number\">{}</td><td class=\"number\">{}</td><td>{}</td></tr>",
+                        format_number(*a),
+                        format_number(*b),
+                        format_number(a - b),
+                        links.join(" ")
+                    );
+                }
+                body.push_str("</table></details>\n");
+            }
+        }
+        if !section.replays.is_empty() {
+            with_replays = true;
+            let _ = writeln!(body, "<h3>Replays</h3>");
+            for replay in &section.replays {
+                let _ = writeln!(
+                    body,
+                    "<h4 id=\"{}\">{}, seed {}</h4>",
+                    replay.anchor(&summary.name),
+                    escape(&replay.experiments.join(" | ")),
+                    replay.seed
+                );
+                body.push_str(&replay.html);
+            }
+        }
+        body.push_str("</section>\n");
+    }
+    body.push_str(&rendered(tail));
+    page(title, &body, with_replays)
+}

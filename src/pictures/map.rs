@@ -66,17 +66,28 @@ pub fn map_svg(world: &World, body: &RobotBody, view: Option<&TrialView>, title:
     if let Some(view) = view {
         let (cell, columns) = (view.trace.coverage_cell_in, view.trace.coverage_columns.max(1));
         let _ = writeln!(svg, r##"<g fill="#cfe8d0" stroke="none">"##);
-        for index in &view.trial.covered_cells {
-            let (column, row) = (*index as usize % columns, *index as usize / columns);
+        // Cells side by side in a row are one rectangle: a tenth of the text of one each.
+        let mut cells: Vec<u32> = view.trial.covered_cells.clone();
+        cells.sort_unstable();
+        cells.dedup();
+        let mut index = 0;
+        while index < cells.len() {
+            let first = cells[index] as usize;
+            let (column, row) = (first % columns, first / columns);
+            let mut run = 1;
+            while index + run < cells.len() && cells[index + run] as usize == first + run && column + run < columns {
+                run += 1;
+            }
             let (left, bottom) = (column as f32 * cell, row as f32 * cell);
             let _ = writeln!(
                 svg,
                 r#"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}"/>"#,
                 x(left),
                 y((bottom + cell).min(world.height)),
-                cell.min(world.width - left) * scale,
+                (cell * run as f32).min(world.width - left) * scale,
                 cell.min(world.height - bottom) * scale
             );
+            index += run;
         }
         let _ = writeln!(svg, "</g>");
     }

@@ -34,8 +34,8 @@ pub fn format_estimate(estimate: &Estimate) -> String {
     )
 }
 
-/// Markdown tables: every published figure beside ours, then every comparison.
-pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
+/// The report's title and how to read it.
+pub fn markdown_preamble(wall_note: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# subsume reproduction report\n");
     let _ = writeln!(
@@ -51,7 +51,14 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
          claim states one), inconclusive otherwise, and no verdict below the study's least number of seeds. \
          A claim holds only on its own verdict: \"does not help\" only on equivalence.{wall_note}\n"
     );
-    for summary in summaries {
+    out
+}
+
+/// One study's part of the report. Each comparison links to the paired runs behind it, which
+/// `report.html` lists.
+pub fn study_markdown(summary: &StudySummary) -> String {
+    let mut out = String::new();
+    {
         let _ = writeln!(out, "## {}: {}\n", summary.name, summary.title);
         if !summary.description.is_empty() {
             let _ = writeln!(out, "{}\n", summary.description.trim());
@@ -109,16 +116,16 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
         if !summary.comparisons.is_empty() {
             let _ = writeln!(
                 out,
-                "\n### Published comparisons\n\n| claim | measure | A | B | A - B (95% CI) | P(pair) | P(all) | verdict | holds |\n|---|---|---|---|---|---|---|---|---|"
+                "\n### Published comparisons\n\n| claim | measure | A | B | A - B (95% CI) | P(pair) | P(all) | verdict | holds | runs |\n|---|---|---|---|---|---|---|---|---|---|"
             );
-            for comparison in &summary.comparisons {
+            for (index, comparison) in summary.comparisons.iter().enumerate() {
                 let measure = match &comparison.comparison.relative_to {
                     None => comparison.comparison.measure.clone(),
                     Some(relative) => format!("{} - {relative}", comparison.comparison.measure),
                 };
                 let _ = writeln!(
                     out,
-                    "| {} ({}) | `{}` | `{}`: {} | `{}`: {} | {} | {:.2} | {:.2} | {} | {} |",
+                    "| {} ({}) | `{}` | `{}`: {} | `{}`: {} | {} | {:.2} | {:.2} | {} | {} | [{} seeds](report.html#{}) |",
                     comparison.comparison.claim,
                     comparison.comparison.source,
                     measure,
@@ -130,7 +137,9 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
                     comparison.paired.p_improvement_paired,
                     comparison.paired.p_improvement_unpaired,
                     describe_verdict(comparison),
-                    if comparison.holds { "**yes**" } else { "**no**" }
+                    if comparison.holds { "**yes**" } else { "**no**" },
+                    comparison.seeds.len(),
+                    comparison_anchor(&summary.name, index)
                 );
             }
             let _ = writeln!(
@@ -158,6 +167,11 @@ pub fn markdown(summaries: &[StudySummary], wall_note: &str) -> String {
         let _ = writeln!(out);
     }
     out
+}
+
+/// The id of the element of `report.html` that lists a comparison's paired runs.
+pub fn comparison_anchor(study: &str, index: usize) -> String {
+    format!("{}-comparison-{}", crate::html::report::anchor_safe(study), index + 1)
 }
 
 /// A verdict with the margin it was judged by, for equivalence.

@@ -193,9 +193,11 @@ impl Trace {
             return Err(format!("{origin}: not a subsume trace (field `format` is not `{TRACE_FORMAT}`)"));
         }
         match header.get("version").and_then(|version| version.as_u64()) {
-            Some(version) if version > u64::from(TRACE_VERSION) => return Err(format!(
+            Some(version) if version > u64::from(TRACE_VERSION) => {
+                return Err(format!(
                 "{origin}: trace version {version} is newer than this subsume reads ({TRACE_VERSION}); upgrade subsume"
-            )),
+            ))
+            }
             Some(version) if version < u64::from(TRACE_VERSION) => {
                 return Err(format!(
                     "{origin}: trace version {version} records no percepts, actions, rewards or rules, which replays \
