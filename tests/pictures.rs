@@ -92,3 +92,14 @@ fn a_replay_page_is_self_contained() {
     let refused = subsume(&["replay", path_str(&trace), "-o", path_str(&two)]);
     assert_eq!(refused.status.code(), Some(1), "an existing page is not overwritten without --force");
 }
+
+/// The wiring pictures of the shipped architectures, golden: a lost node, arrow or label
+/// shows in review as a changed snapshot.
+#[test]
+fn wiring_pictures_of_the_shipped_architectures_are_golden() {
+    for architecture in ["obelix3", "obelix6"] {
+        let output = subsume(&["compile", architecture, "--emit", "svg"]);
+        assert!(output.status.success(), "{}", text(&output));
+        insta::assert_snapshot!(format!("wiring_{architecture}"), String::from_utf8(output.stdout).unwrap());
+    }
+}

@@ -169,6 +169,43 @@ pub(crate) enum Expr {
 }
 
 impl Expr {
+    /// The expression as the file writes it, with its `let` names, one space between words and
+    /// parentheses only where precedence needs them.
+    pub(crate) fn written(&self) -> String {
+        let path = |segments: &[Name]| segments.iter().map(|name| name.text.as_str()).collect::<Vec<_>>().join(".");
+        let grouped = |expr: &Expr| match expr {
+            Expr::And { .. } | Expr::Or { .. } => format!("({})", expr.written()),
+            _ => expr.written(),
+        };
+        match self {
+            Expr::Path { segments, .. } => path(segments),
+            Expr::Reduce { reducer, path: segments, .. } => {
+                let word = match reducer {
+                    Reducer::Any => "any",
+                    Reducer::All => "all",
+                };
+                format!("{word}({})", path(segments))
+            }
+            Expr::ActionIs { actions, .. } if actions.len() == 1 => format!("action == {}", actions[0].text),
+            Expr::ActionIs { actions, .. } => {
+                format!(
+                    "action in {{{}}}",
+                    actions.iter().map(|name| name.text.as_str()).collect::<Vec<_>>().join(", ")
+                )
+            }
+            Expr::Not { operand, .. } => format!("not {}", grouped(operand)),
+            Expr::And { operands, .. } => operands
+                .iter()
+                .map(|operand| match operand {
+                    Expr::Or { .. } => format!("({})", operand.written()),
+                    _ => operand.written(),
+                })
+                .collect::<Vec<_>>()
+                .join(" and "),
+            Expr::Or { operands, .. } => operands.iter().map(Expr::written).collect::<Vec<_>>().join(" or "),
+        }
+    }
+
     pub(crate) fn span(&self) -> Span {
         match self {
             Expr::Path { span, .. }

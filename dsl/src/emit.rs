@@ -141,13 +141,21 @@ pub fn dot(plan: &Plan) -> String {
             let mut edges: Vec<_> = machine.graph.edge_references().collect();
             edges.sort_by_key(|edge| edge.weight().order);
             for edge in edges {
-                let label = format!("{}: {}", edge.weight().order, guard_text(plan, &edge.weight().guard));
+                // Labelled as written, with its `let` names; the expansion is the tooltip.
+                let transition = edge.weight();
+                let expansion = guard_text(plan, &transition.guard);
+                let written = match &transition.guard {
+                    Guard::When(_) if !transition.written.is_empty() => transition.written.clone(),
+                    _ => expansion.clone(),
+                };
+                let label = format!("{}: {written}", transition.order);
                 let _ = writeln!(
                     out,
-                    "  n{} -> n{} [label={}];",
+                    "  n{} -> n{} [label={}, tooltip={}];",
                     edge.source().index(),
                     edge.target().index(),
-                    quote(&label)
+                    quote(&label),
+                    quote(&expansion)
                 );
             }
         }

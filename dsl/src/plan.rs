@@ -28,6 +28,9 @@ pub struct BehaviorPlan {
     pub name: String,
     /// When the behavior wants control (subsumption only; `true` under an FSM).
     pub applicable: Predicate,
+    /// `applicable` as the file writes it, with its `let` names (`always` when not written).
+    #[serde(default)]
+    pub applicable_written: String,
     /// Steps the behavior keeps control after `applicable` stops holding, or, under an FSM,
     /// the counter it starts with on entry.
     pub history: u32,
@@ -258,6 +261,9 @@ pub struct Transition {
     /// The rule's place in the file; lower is tried first within its block.
     pub order: usize,
     pub guard: Guard,
+    /// The guard as the file writes it, with its `let` names, for labels (`guard` is what runs).
+    #[serde(default)]
+    pub written: String,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -275,12 +281,12 @@ impl StateMachine {
     /// The rules tried when `state` is active, in order: `from any` first, then the state's own,
     /// each block in file order. Each entry is (guard, target behavior).
     pub fn rules_for(&self, state: usize) -> Vec<(Guard, usize)> {
-        self.described_rules_for(state).into_iter().map(|(_, guard, target)| (guard, target)).collect()
+        self.described_rules_for(state).into_iter().map(|(_, transition, target)| (transition.guard, target)).collect()
     }
 
     /// The rules tried in `state`, in order, each with the state it is written under: `None`
     /// for a `from any` rule.
-    pub fn described_rules_for(&self, state: usize) -> Vec<(Option<usize>, Guard, usize)> {
+    pub fn described_rules_for(&self, state: usize) -> Vec<(Option<usize>, Transition, usize)> {
         let mut rules = Vec::new();
         for source in [FsmNode::AnyState, FsmNode::Behavior(state)] {
             rules.extend(self.rules_written_under(source));
@@ -289,7 +295,7 @@ impl StateMachine {
     }
 
     /// Every rule once: `from any` first, then each state's, in file order within each.
-    pub fn described_rules(&self) -> Vec<(Option<usize>, Guard, usize)> {
+    pub fn described_rules(&self) -> Vec<(Option<usize>, Transition, usize)> {
         let mut sources = vec![FsmNode::AnyState];
         let mut states: Vec<usize> = self
             .graph
@@ -304,7 +310,7 @@ impl StateMachine {
         sources.into_iter().flat_map(|source| self.rules_written_under(source)).collect()
     }
 
-    fn rules_written_under(&self, source: FsmNode) -> Vec<(Option<usize>, Guard, usize)> {
+    fn rules_written_under(&self, source: FsmNode) -> Vec<(Option<usize>, Transition, usize)> {
         let from = match source {
             FsmNode::AnyState => None,
             FsmNode::Behavior(state) => Some(state),
@@ -315,7 +321,7 @@ impl StateMachine {
         edges
             .into_iter()
             .filter_map(|edge| match self.graph[edge.target()] {
-                FsmNode::Behavior(target) => Some((from, edge.weight().guard.clone(), target)),
+                FsmNode::Behavior(target) => Some((from, edge.weight().clone(), target)),
                 FsmNode::AnyState => None,
             })
             .collect()

@@ -92,6 +92,16 @@ fn subsumption_svg(priority: &[usize], behaviors: &[String], title: &str) -> Str
     svg
 }
 
+/// What hovering over a rule shows: its condition as written and, when `let`s shorten it,
+/// what it expands to.
+fn hover(rule: &subsume_runtime::run::trace::RuleSketch) -> String {
+    if rule.expansion.is_empty() || rule.expansion == rule.label {
+        rule.label.clone()
+    } else {
+        format!("{} = {}", rule.label, rule.expansion)
+    }
+}
+
 fn fsm_svg(
     start: usize,
     rules: &[subsume_runtime::run::trace::RuleSketch],
@@ -139,7 +149,7 @@ fn fsm_svg(
         let _ = writeln!(
             svg,
             r##"<path class="rule" data-rule="{number}" d="M{sx:.1},{sy:.1} Q{cx:.1},{cy:.1} {ex:.1},{ey:.1}" fill="none" stroke="#444" stroke-width="1.3" marker-end="url(#fsm-arrow)"><title>{}</title></path>"##,
-            escape(&rule.label)
+            escape(&hover(rule))
         );
         let short: String = if rule.label.chars().count() > 22 {
             format!("{}…", rule.label.chars().take(21).collect::<String>())
@@ -151,7 +161,7 @@ fn fsm_svg(
             r##"<text x="{:.1}" y="{:.1}" {FONT} font-size="10" text-anchor="middle" fill="#333"><title>{}</title>{}. {}</text>"##,
             (sx + ex) / 2.0 + bend_x * 0.6,
             (sy + ey) / 2.0 + bend_y * 0.6,
-            escape(&rule.label),
+            escape(&hover(rule)),
             number + 1,
             escape(&short)
         );

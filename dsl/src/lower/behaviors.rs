@@ -42,6 +42,7 @@ impl Lowerer {
         wired_as_fsm: bool,
     ) -> BehaviorPlan {
         let mut applicable = None;
+        let mut applicable_written = String::from("always");
         let mut history = None;
         let mut stall_limit = None;
         let mut reward: Option<Vec<RewardCase>> = None;
@@ -82,6 +83,7 @@ impl Lowerer {
                         );
                     }
                     applicable = Some(self.lower_condition(condition));
+                    applicable_written = condition.written();
                 }
                 ast::BehaviorItem::History { value, .. } => {
                     history = self.settings().whole_in_range(value.value, value.span, "history", 0, 1_000_000)
@@ -134,6 +136,7 @@ impl Lowerer {
             } else {
                 applicable.unwrap_or(Predicate::Const(true))
             },
+            applicable_written: if wired_as_fsm { "always".into() } else { applicable_written },
             history: history.unwrap_or(0),
             stall_limit,
             reward: reward.unwrap_or_default(),

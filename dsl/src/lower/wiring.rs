@@ -158,7 +158,7 @@ impl Lowerer {
                 };
                 let target = self.behavior_reference(&rule.target, names, Code::UnknownState, "target state");
                 if let (Some(source), Some(target)) = (source, target) {
-                    graph.add_edge(source, states[target], Transition { order, guard });
+                    graph.add_edge(source, states[target], Transition { order, guard, written: rule.guard.written() });
                 }
                 order += 1;
             }

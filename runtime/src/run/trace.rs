@@ -7,7 +7,7 @@
 //! Version 1 traces lack them and are refused with a message that says how to make a new one.
 
 use serde::{Deserialize, Serialize};
-use subsume_dsl::plan::{Guard, Plan, Wiring};
+use subsume_dsl::plan::{Guard, Plan, Transition, Wiring};
 use subsume_dsl::robot::RobotProfile;
 
 pub(crate) const TRACE_FORMAT: &str = "subsume-trace";
@@ -78,8 +78,10 @@ pub enum WiringSketch {
 pub struct RuleSketch {
     pub from: Option<usize>,
     pub to: usize,
-    /// `expired`, or the rule's condition.
+    /// `expired`, or the rule's condition as written, with its `let` names.
     pub label: String,
+    /// The condition with every `let` expanded.
+    pub expansion: String,
 }
 
 /// One trial, move by move. A trial of `n` moves has `n + 1` poses and percepts (the start,
@@ -263,10 +265,24 @@ impl WiringSketch {
                 rules: machine
                     .described_rules()
                     .into_iter()
-                    .map(|(from, guard, to)| RuleSketch { from, to, label: guard_label(plan, &guard) })
+                    .map(|(from, transition, to)| RuleSketch {
+                        from,
+                        to,
+                        label: written_label(&transition),
+                        expansion: guard_label(plan, &transition.guard),
+                    })
                     .collect(),
             },
         }
+    }
+}
+
+/// A rule's guard as written, or as lowered when the plan does not carry the written form.
+fn written_label(transition: &Transition) -> String {
+    match &transition.guard {
+        Guard::Expired => "expired".into(),
+        Guard::When(_) if !transition.written.is_empty() => transition.written.clone(),
+        Guard::When(_) => String::new(),
     }
 }
 
@@ -285,12 +301,13 @@ pub(crate) fn reason_texts(plan: &Plan) -> Vec<String> {
             .behaviors
             .iter()
             .flat_map(|behavior| {
+                let condition = if behavior.applicable_written.is_empty() {
+                    subsume_dsl::emit::predicate_text(plan, &behavior.applicable)
+                } else {
+                    behavior.applicable_written.clone()
+                };
                 [
-                    format!(
-                        "`{}` applies: {}",
-                        behavior.name,
-                        subsume_dsl::emit::predicate_text(plan, &behavior.applicable)
-                    ),
+                    format!("`{}` applies: {condition}", behavior.name),
                     format!("`{}` keeps control by its history ({} moves)", behavior.name, behavior.history),
                 ]
             })
@@ -300,14 +317,13 @@ pub(crate) fn reason_texts(plan: &Plan) -> Vec<String> {
             let mut texts = vec![format!("the trial starts in `{}`", name(machine.start))];
             for state in 0..plan.behaviors.len() {
                 texts.push(format!("no rule fired: stays in `{}`", name(state)));
-                for (from, guard, to) in machine.described_rules_for(state) {
+                for (from, transition, to) in machine.described_rules_for(state) {
                     let written = from.map_or("from any".to_string(), |from| format!("from `{}`", name(from)));
-                    texts.push(format!(
-                        "`{}` -> `{}` ({written}): {}",
-                        name(state),
-                        name(to),
-                        guard_label(plan, &guard)
-                    ));
+                    let mut label = written_label(&transition);
+                    if label.is_empty() {
+                        label = guard_label(plan, &transition.guard);
+                    }
+                    texts.push(format!("`{}` -> `{}` ({written}): {label}", name(state), name(to)));
                 }
             }
             texts
