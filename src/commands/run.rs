@@ -99,7 +99,7 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
         write_file(path, crate::html::replay::replay_page(&title, &[arm])?.as_bytes(), arguments.force)?;
     }
     if let Some(path) = &arguments.save_tables {
-        write_file(path, json(&output.tables())?.as_bytes(), arguments.force)?;
+        write_file(path, output.tables().to_json()?.as_bytes(), arguments.force)?;
     }
     // Printed after every file is written, so that a closed pipe loses nothing.
     print_stdout(&run_tables(&output.report))?;

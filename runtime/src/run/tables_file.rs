@@ -167,14 +167,13 @@ impl TablesFile {
             behaviors,
             checksum: None,
         }
-        .signed()
     }
 
-    /// These tables with their checksum set.
-    fn signed(mut self) -> TablesFile {
-        self.checksum = None;
-        self.checksum = Some(self.content_checksum());
-        self
+    /// The file's text: pretty JSON with the checksum of its content. Tables kept in memory
+    /// (a study's, for its transfer experiments) are never checksummed; only what is written.
+    pub fn to_json(&self) -> Result<String, String> {
+        let signed = TablesFile { checksum: Some(self.content_checksum()), ..self.clone() };
+        serde_json::to_string_pretty(&signed).map(|text| text + "\n").map_err(|error| error.to_string())
     }
 
     /// The checksum of everything but the checksum itself: CRC-32 of the compact JSON, which
