@@ -88,6 +88,8 @@ pub enum Code {
     IgnoredSetting,
     /// More than one subsumption chain.
     MultipleChains,
+    /// An FSM rule that an earlier rule with the same condition, tried in the same state, shadows.
+    ShadowedRule,
 }
 
 impl Code {
@@ -129,6 +131,7 @@ impl Code {
         Code::GeneralizeWithClustering,
         Code::IgnoredSetting,
         Code::MultipleChains,
+        Code::ShadowedRule,
     ];
 
     /// The stable code string, `E` for errors and `W` for warnings.
@@ -170,6 +173,7 @@ impl Code {
             Code::GeneralizeWithClustering => "E0502",
             Code::IgnoredSetting => "W0503",
             Code::MultipleChains => "E0309",
+            Code::ShadowedRule => "W0310",
         }
     }
 
@@ -199,6 +203,9 @@ pub struct Diagnostic {
     pub label: String,
     /// Advice printed as `help:` lines, such as "did you mean `front`?".
     pub hints: Vec<String>,
+    /// Other places the problem involves, each with its label ("first definition here").
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub related: Vec<(Span, String)>,
 }
 
 impl Diagnostic {
@@ -210,7 +217,14 @@ impl Diagnostic {
             span,
             label: String::new(),
             hints: Vec::new(),
+            related: Vec::new(),
         }
+    }
+
+    /// Adds another place the problem involves, labelled at its own line and column.
+    pub fn with_related(mut self, span: Span, label: impl Into<String>) -> Diagnostic {
+        self.related.push((span, label.into()));
+        self
     }
 
     pub fn with_label(mut self, label: impl Into<String>) -> Diagnostic {
@@ -260,6 +274,13 @@ pub fn render(diagnostic: &Diagnostic, source: &SourceFile, colour: Colour) -> S
     // annotate-snippets needs a non-empty text to place a caret; an empty file has only the title.
     if !source.text.is_empty() {
         snippet = snippet.annotation(level.span(start..end).label(&diagnostic.label));
+        for (span, label) in &diagnostic.related {
+            let start = floor_char_boundary(&source.text, span.start.min(source.text.len()));
+            let end = floor_char_boundary(&source.text, span.end.min(source.text.len())).max(start);
+            // A secondary label is drawn with `-` and no level prefix (annotate-snippets gives
+            // only error and warning annotations no prefix; a warning one is drawn with `-`).
+            snippet = snippet.annotation(Level::Warning.span(start..end).label(label));
+        }
     }
     let mut message = level.title(&diagnostic.message).id(diagnostic.code.as_str());
     if !source.text.is_empty() {

@@ -3,6 +3,7 @@
 use crate::ast::*;
 use crate::diagnostic::{Code, Diagnostic};
 use crate::source::Span;
+use crate::suggest::did_you_mean;
 use pest::error::{ErrorVariant, InputLocation};
 use pest::iterators::Pair;
 use pest::Parser;
@@ -28,7 +29,7 @@ pub(crate) fn parse(text: &str) -> Result<Architecture, Diagnostic> {
     if let Some(diagnostic) = check_not_empty(text).or_else(|| check_nesting(text)) {
         return Err(diagnostic);
     }
-    let mut pairs = ArchitectureParser::parse(Rule::file, text).map_err(syntax_error)?;
+    let mut pairs = ArchitectureParser::parse(Rule::file, text).map_err(|error| syntax_error(error, text))?;
     let file = pairs.next().expect("the file rule always yields one pair");
     let architecture = file.into_inner().next().expect("a file holds one architecture");
     Ok(build_architecture(architecture))
@@ -75,12 +76,12 @@ fn check_nesting(text: &str) -> Option<Diagnostic> {
     None
 }
 
-fn syntax_error(error: pest::error::Error<Rule>) -> Diagnostic {
+fn syntax_error(error: pest::error::Error<Rule>, text: &str) -> Diagnostic {
     let span = match error.location {
         InputLocation::Pos(position) => Span::new(position, position + 1),
         InputLocation::Span((start, end)) => Span::new(start, end.max(start + 1)),
     };
-    let (message, hint) = match &error.variant {
+    let (message, hint, expected_words) = match &error.variant {
         ErrorVariant::ParsingError { positives, .. } => {
             let mut expected: Vec<&str> = positives.iter().filter_map(|rule| describe(*rule)).collect();
             expected.sort_unstable();
@@ -90,11 +91,74 @@ fn syntax_error(error: pest::error::Error<Rule>) -> Diagnostic {
                 [one] => format!("expected {one}"),
                 many => format!("expected one of {}", many.join(", ")),
             };
-            (message, hint_for(positives))
+            // The keyword each description starts with, for "did you mean".
+            let words: Vec<String> = expected
+                .iter()
+                .filter_map(|description| description.strip_prefix('`'))
+                .filter_map(|rest| rest.split(|c: char| !c.is_ascii_alphabetic() && c != '_').next())
+                .filter(|word| !word.is_empty())
+                .map(str::to_string)
+                .collect();
+            (message, hint_for(positives), words)
         }
-        ErrorVariant::CustomError { message } => (message.clone(), None),
+        ErrorVariant::CustomError { message } => (message.clone(), None, Vec::new()),
+    };
+    if let Some(diagnostic) = unclosed_brace(text, span.start) {
+        return diagnostic;
+    }
+    let found = &text[span.start.min(text.len())..];
+    // Operators of other languages: say the word this one uses.
+    let operator = [("&&", "and"), ("||", "or"), ("!", "not"), ("&", "and"), ("|", "or")]
+        .into_iter()
+        .find(|(written, _)| found.starts_with(written) && !found.starts_with("!="));
+    let hint = match operator {
+        Some((written, word)) => {
+            Some(format!("write `{word}` instead of `{written}`: conditions combine with `and`, `or` and `not`"))
+        }
+        None => {
+            let word: String = found.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+            let suggestion =
+                (!word.is_empty()).then(|| did_you_mean(&word, expected_words.iter().map(String::as_str))).flatten();
+            suggestion.or(hint)
+        }
     };
     Diagnostic::new(Code::SyntaxError, span, message).with_label("here").with_optional_hint(hint)
+}
+
+/// Where the file's items start again (`behavior`, `let`, ...) while a `{` before them is still
+/// open, the error is the `{` that was never closed: reported there, not at the next item.
+fn unclosed_brace(text: &str, position: usize) -> Option<Diagnostic> {
+    let found: String = text.get(position..)?.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+    if !["behavior", "let", "subsumption", "fsm", "robot"].contains(&found.as_str()) {
+        return None;
+    }
+    let mut open: Vec<usize> = Vec::new();
+    let mut in_comment = false;
+    for (offset, character) in text[..position].char_indices() {
+        match character {
+            '\n' => in_comment = false,
+            '#' => in_comment = true,
+            '/' if text[offset..].starts_with("//") => in_comment = true,
+            '{' if !in_comment => open.push(offset),
+            '}' if !in_comment => {
+                open.pop();
+            }
+            _ => {}
+        }
+    }
+    // The architecture's own `{` holds the items; one more open means an item was not closed.
+    if open.len() < 2 {
+        return None;
+    }
+    let brace = *open.last()?;
+    let source = crate::source::SourceFile::new("", text);
+    let (line, column) = source.line_column(position);
+    let opened_by = text[..brace].lines().last().unwrap_or_default().trim();
+    Some(
+        Diagnostic::new(Code::SyntaxError, Span::new(brace, brace + 1), format!("`{opened_by} {{` is never closed"))
+            .with_label(format!("this `{{` is still open at `{found}` on line {line}"))
+            .with_hint(format!("add `}}` before `{found}` at line {line}, column {column}")),
+    )
 }
 
 /// A reader's name for what a grammar rule stands for; `None` for rules a reader never types.
@@ -380,7 +444,7 @@ pub(crate) fn parse_value(text: &str) -> Result<Value, Diagnostic> {
     if let Some(diagnostic) = check_nesting(text) {
         return Err(diagnostic);
     }
-    let mut pairs = ArchitectureParser::parse(Rule::value_only, text).map_err(syntax_error)?;
+    let mut pairs = ArchitectureParser::parse(Rule::value_only, text).map_err(|error| syntax_error(error, text))?;
     let value = pairs.next().and_then(|pair| pair.into_inner().next()).expect("value_only holds one value");
     Ok(build_value(value))
 }

@@ -115,7 +115,14 @@ fn validate_fsm(
                     format!("state `{name}` can never give up control when no rule fires"),
                 )
                 .with_label("no `expired` rule")
-                .with_hint(format!("add `from {name} {{ expired -> STATE }}`")),
+                .with_hint(
+                    if machine.described_rules_for(*index).iter().any(|(from, _, _)| *from == Some(*index)) {
+                        // A second `from` block for the state would be E0204: add to the one there is.
+                        format!("add `expired -> STATE` to the existing `from {name} {{ ... }}` block")
+                    } else {
+                        format!("add `from {name} {{ expired -> STATE }}`")
+                    },
+                ),
             );
         }
     }

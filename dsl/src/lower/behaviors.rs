@@ -17,7 +17,8 @@ impl Lowerer {
     ) -> Vec<(BehaviorPlan, Span)> {
         let mut lowered: Vec<(BehaviorPlan, Span)> = Vec::new();
         for behavior in behaviors {
-            if lowered.iter().any(|(existing, _)| existing.name == behavior.name.text) {
+            if let Some((_, first)) = lowered.iter().find(|(existing, _)| existing.name == behavior.name.text) {
+                let first = *first;
                 self.error(
                     Diagnostic::new(
                         Code::DuplicateBehavior,
@@ -25,6 +26,7 @@ impl Lowerer {
                         format!("behavior `{}` is declared twice", behavior.name.text),
                     )
                     .with_label("second declaration")
+                    .with_related(first, "first declaration here")
                     .with_hint("rename or remove one"),
                 );
                 continue;

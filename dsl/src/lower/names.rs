@@ -81,7 +81,8 @@ impl Lowerer {
                         format!("`{}` is defined twice", let_.name.text),
                     )
                     .with_label("second definition")
-                    .with_hint(format!("the first is at byte {}; rename or remove one", first.start)),
+                    .with_related(first, "first definition here")
+                    .with_hint("rename or remove one"),
                 );
             } else {
                 self.lets.insert(let_.name.text.clone(), (None, let_.name.span));

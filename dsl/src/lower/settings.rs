@@ -240,7 +240,17 @@ impl<'a> SettingReader<'a> {
     }
 
     pub(crate) fn whole_in_range(&mut self, number: f64, span: Span, what: &str, min: u32, max: u32) -> Option<u32> {
-        if number.fract() != 0.0 || number < f64::from(min) || number > f64::from(max) {
+        if number.fract() != 0.0 {
+            self.diagnostics.push(
+                Diagnostic::new(Code::OutOfRange, span, format!("`{what}` takes a whole number, found {number}"))
+                    .with_label("not a whole number")
+                    .with_hint(format!(
+                        "write a whole number from {min} to {max}, such as {}",
+                        number.round().clamp(f64::from(min), f64::from(max))
+                    )),
+            );
+            None
+        } else if number < f64::from(min) || number > f64::from(max) {
             self.diagnostics.push(
                 Diagnostic::new(
                     Code::OutOfRange,
@@ -285,6 +295,25 @@ impl<'a> SettingReader<'a> {
                     }
                 }
                 Some(Method::Clustering { epsilon, delta, rho })
+            }
+            // A known method written the wrong way: say how it is written, not that it is unknown.
+            Value::Call { function, .. } if function.text == "q" => {
+                self.diagnostics.push(
+                    Diagnostic::new(Code::BadSettingValue, value.span(), "`q` takes no arguments")
+                        .with_label("written as a call")
+                        .with_hint(
+                            "write `method = q`; its rates are the learner fields `beta`, `gamma` and `explore`",
+                        ),
+                );
+                None
+            }
+            Value::Word(name) if name.text == "clustering" => {
+                self.diagnostics.push(
+                    Diagnostic::new(Code::BadSettingValue, name.span, "`clustering` needs its three arguments")
+                        .with_label("no arguments")
+                        .with_hint("write `method = clustering(epsilon = 0.01, delta = 0.5, rho = 0.5)`"),
+                );
+                None
             }
             other => {
                 let (text, span) = value_head(other);

@@ -129,9 +129,10 @@ impl Lowerer {
             }
         };
         let mut order = 0;
-        let mut seen_blocks: Vec<&str> = Vec::new();
+        let mut seen_blocks: Vec<(&str, Span)> = Vec::new();
+        let mut tried_before: Vec<(&str, Guard, Span)> = Vec::new();
         for block in blocks {
-            if seen_blocks.contains(&block.state.text.as_str()) {
+            if let Some((_, first)) = seen_blocks.iter().find(|(name, _)| *name == block.state.text) {
                 self.error(
                     Diagnostic::new(
                         Code::DuplicateItem,
@@ -139,16 +140,21 @@ impl Lowerer {
                         format!("state `{}` has two `from` blocks", block.state.text),
                     )
                     .with_label("second block")
-                    .with_hint("merge their rules into one block, in the order they should be tried"),
+                    .with_related(*first, "first block here")
+                    .with_hint(format!(
+                        "move these rules into the first `from {}` block, in the order they should be tried",
+                        block.state.text
+                    )),
                 );
                 continue;
             }
-            seen_blocks.push(&block.state.text);
+            seen_blocks.push((&block.state.text, block.state.span));
             let source = if block.state.text == "any" {
                 Some(any)
             } else {
                 self.behavior_reference(&block.state, names, Code::UnknownState, "state").map(|index| states[index])
             };
+            let any_block = block.state.text == "any";
             for rule in &block.rules {
                 let guard = match &rule.guard {
                     Expr::Path { segments, .. } if segments.len() == 1 && segments[0].text == "expired" => {
@@ -156,6 +162,25 @@ impl Lowerer {
                     }
                     guard => Guard::When(self.lower_condition(guard)),
                 };
+                // A rule whose guard an earlier rule tried in the same state already has can
+                // never fire: within one block, or after a `from any` rule (tried first).
+                let earlier = tried_before.iter().find(|(state, earlier_guard, _)| {
+                    *earlier_guard == guard && (*state == block.state.text || (*state == "any" && !any_block))
+                });
+                if let Some((state, _, first)) = earlier {
+                    let owner = if *state == "any" { "`from any`" } else { "this block" };
+                    self.diagnostics.push(
+                        Diagnostic::new(
+                            Code::ShadowedRule,
+                            rule.span,
+                            format!("this rule never fires: an earlier rule of {owner} has the same condition"),
+                        )
+                        .with_label("shadowed")
+                        .with_related(*first, "tried first, with the same condition")
+                        .with_hint("remove it, or change one of the two conditions"),
+                    );
+                }
+                tried_before.push((block.state.text.as_str(), guard.clone(), rule.span));
                 let target = self.behavior_reference(&rule.target, names, Code::UnknownState, "target state");
                 if let (Some(source), Some(target)) = (source, target) {
                     graph.add_edge(source, states[target], Transition { order, guard, written: rule.guard.written() });
