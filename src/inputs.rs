@@ -44,12 +44,31 @@ pub fn world_text(path: &Path) -> Result<(String, String), String> {
     Ok((origin.describe(), text))
 }
 
-/// Colour when standard error is a terminal and `NO_COLOR` is unset.
+/// When diagnostics are coloured (`--color`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ColourChoice {
+    /// When standard error is a terminal and `NO_COLOR` is unset.
+    Auto,
+    Always,
+    Never,
+}
+
+/// The one process-wide presentation setting, chosen once by `--color` before any command
+/// runs; it changes how messages look, never what a command computes or writes to a file.
+static COLOUR_CHOICE: std::sync::OnceLock<ColourChoice> = std::sync::OnceLock::new();
+
+pub fn choose_colour(choice: ColourChoice) {
+    let _ = COLOUR_CHOICE.set(choice);
+}
+
+/// Whether diagnostics on standard error are coloured.
 pub fn stderr_colour() -> Colour {
-    if std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none() {
-        Colour::Terminal
-    } else {
-        Colour::Plain
+    let terminal = || std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+    match COLOUR_CHOICE.get().copied().unwrap_or(ColourChoice::Auto) {
+        ColourChoice::Always => Colour::Terminal,
+        ColourChoice::Never => Colour::Plain,
+        ColourChoice::Auto if terminal() => Colour::Terminal,
+        ColourChoice::Auto => Colour::Plain,
     }
 }
 

@@ -14,13 +14,27 @@ use std::process::ExitCode;
 
 #[derive(Parser)]
 #[command(name = "subsume", version, about = "Compile and run behavior-based robot architectures that learn.")]
-struct Cli {
+pub struct Cli {
+    /// Colour diagnostics: `auto` (when standard error is a terminal and NO_COLOR is unset),
+    /// `always` or `never`.
+    #[arg(long, global = true, value_enum, default_value_t = inputs::ColourChoice::Auto)]
+    color: inputs::ColourChoice,
     #[command(subcommand)]
     command: Command,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Explain a diagnostic code (`subsume explain E0308`).
+    Explain(commands::explain::ExplainArguments),
+    /// List the built-in architectures, worlds, studies, robots and measures.
+    List(commands::list::ListArguments),
+    /// Write a new architecture from a template that compiles.
+    New(commands::new::NewArguments),
+    /// Print a shell completion script (`subsume completions bash > subsume.bash`).
+    Completions(commands::completions::CompletionsArguments),
+    /// Print the man page (roff; `subsume man | man -l -`).
+    Man,
     /// Check architecture files and print every diagnostic; exit 1 on any error.
     Check(commands::check::CheckArguments),
     /// Compile one architecture and print its plan as text, JSON or Graphviz.
@@ -45,7 +59,13 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    inputs::choose_colour(cli.color);
     let result = match cli.command {
+        Command::Explain(arguments) => commands::explain::run(&arguments),
+        Command::List(arguments) => commands::list::run(&arguments),
+        Command::New(arguments) => commands::new::run(&arguments),
+        Command::Completions(arguments) => commands::completions::run(&arguments),
+        Command::Man => commands::completions::man(),
         Command::Check(arguments) => commands::check::run(&arguments),
         Command::Compile(arguments) => commands::compile::run(&arguments),
         Command::Render(arguments) => commands::render::run(&arguments),
@@ -63,5 +83,32 @@ fn main() -> ExitCode {
             crate::say!("error: {message}");
             ExitCode::from(1)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    /// Every subcommand and every flag says what it does in `--help`.
+    #[test]
+    fn every_command_and_flag_has_help_text() {
+        fn check(command: &clap::Command, path: &str) {
+            for argument in command.get_arguments() {
+                let id = argument.get_id().as_str();
+                if ["help", "version"].contains(&id) {
+                    continue;
+                }
+                assert!(argument.get_help().is_some(), "`{path} --{id}` has no help text");
+            }
+            for sub in command.get_subcommands() {
+                if sub.get_name() == "help" {
+                    continue;
+                }
+                assert!(sub.get_about().is_some(), "`{path} {}` has no help text", sub.get_name());
+                check(sub, &format!("{path} {}", sub.get_name()));
+            }
+        }
+        check(&super::Cli::command(), "subsume");
     }
 }

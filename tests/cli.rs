@@ -263,3 +263,61 @@ fn the_measures_page_is_what_subsume_measures_prints() {
     assert!(page.ends_with(&printed), "docs/measures.md is stale: run `subsume measures --markdown` into it");
     assert!(printed.contains("`measures.stall_moves` | moves | lower is better"));
 }
+
+/// The conventions of a command-line tool: folders checked recursively, diagnostics as JSON,
+/// `explain`, `list`, `new`, completions, a man page and `--color`.
+#[test]
+fn command_line_conventions() {
+    let directory = scratch("conventions", true);
+    std::fs::create_dir_all(directory.join("nested")).unwrap();
+    let broken = "architecture a {\n robot obelix\n behavior b {\n applicable bump && stuck\n reward { 1 otherwise }\n }\n subsumption { b }\n}\n";
+    std::fs::write(directory.join("nested/broken.arch"), broken).unwrap();
+    std::fs::copy(workspace().join("architectures/obelix3.arch"), directory.join("good.arch")).unwrap();
+    std::fs::write(directory.join("notes.txt"), "not an architecture").unwrap();
+    let output = subsume(&["check", path_str(&directory), "--message-format", "json"]);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(text(&output).contains("checked 2 files: 1 error"), "{}", text(&output));
+    let stdout = String::from_utf8(output.stdout.clone()).unwrap();
+    let objects: Vec<serde_json::Value> = stdout.lines().map(|line| serde_json::from_str(line).unwrap()).collect();
+    assert_eq!(objects.len(), 1, "{stdout}");
+    assert_eq!(objects[0]["code"], "E0001");
+    assert_eq!(objects[0]["start"], serde_json::json!({"line": 4, "column": 18}));
+    assert!(objects[0]["hints"][0].as_str().unwrap().contains("write `and`"));
+
+    let explained = subsume(&["explain", "e0308"]);
+    assert!(explained.status.success(), "{}", text(&explained));
+    let shown = String::from_utf8(explained.stdout).unwrap();
+    assert!(shown.starts_with("E0308 (error): ") && shown.contains("E0308-no-expired-rule.arch"), "{shown}");
+    let unknown = subsume(&["explain", "E0390"]);
+    assert_eq!(unknown.status.code(), Some(1));
+    assert!(text(&unknown).contains("did you mean"), "{}", text(&unknown));
+
+    let listed = String::from_utf8(subsume(&["list"]).stdout).unwrap();
+    for name in ["obelix3", "obelix6", "original", "cluttered-generated", "m97", "obelix", "measures.distance_ft"] {
+        assert!(listed.contains(name), "{name} missing from `subsume list`");
+    }
+
+    for (flag, file) in [("--subsumption", "mine.arch"), ("--fsm", "state.arch")] {
+        let path = directory.join(file);
+        let stem = file.trim_end_matches(".arch");
+        assert!(subsume(&["new", stem, flag, "-o", path_str(&path)]).status.success());
+        let checked = subsume(&["check", path_str(&path)]);
+        assert!(checked.status.success(), "{}", text(&checked));
+        assert!(text(&checked).contains("0 errors, 0 warnings"));
+        assert_eq!(
+            subsume(&["new", stem, flag, "-o", path_str(&path)]).status.code(),
+            Some(1),
+            "no overwrite without --force"
+        );
+    }
+
+    let completions = String::from_utf8(subsume(&["completions", "bash"]).stdout).unwrap();
+    assert!(completions.contains("subsume") && completions.contains("--message-format"));
+    let man = String::from_utf8(subsume(&["man"]).stdout).unwrap();
+    assert!(man.contains(".TH subsume"), "{}", &man[..man.len().min(200)]);
+
+    let coloured = subsume(&["--color", "always", "check", path_str(&directory.join("nested"))]);
+    assert!(text(&coloured).contains("\u{1b}["), "--color always colours even into a pipe");
+    let plain = subsume(&["check", "--color", "never", path_str(&directory.join("nested"))]);
+    assert!(!text(&plain).contains("\u{1b}["));
+}

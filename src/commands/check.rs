@@ -1,36 +1,120 @@
-//! `subsume check FILE...`
+//! `subsume check PATH... [--message-format human|json]`: every diagnostic of every
+//! architecture file; a folder is searched for `.arch` files, recursively.
 
 use crate::inputs::{compile_file, print_diagnostics};
-use std::path::PathBuf;
+use crate::output::print_stdout;
+use serde_json::json;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use subsume_dsl::diagnostic::Diagnostic;
+use subsume_dsl::source::SourceFile;
 
 #[derive(clap::Args)]
 pub struct CheckArguments {
-    /// Architecture files (`.arch`).
+    /// Architecture files (`.arch`), or folders to search for them.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
+    /// `human` (rendered like rustc, on standard error) or `json` (one object per diagnostic
+    /// per line on standard output, with code, severity, message, byte span, line and column,
+    /// label, hints and related places).
+    #[arg(long, value_enum, default_value_t = MessageFormat::Human)]
+    pub message_format: MessageFormat,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MessageFormat {
+    Human,
+    Json,
+}
+
+/// The `.arch` files a path names: itself, or every one under a folder, in name order.
+fn architecture_files(path: &Path, found: &mut Vec<PathBuf>) -> Result<(), String> {
+    if !path.is_dir() {
+        found.push(path.to_path_buf());
+        return Ok(());
+    }
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(path)
+        .map_err(|error| format!("cannot read folder {}: {error}", path.display()))?
+        .filter_map(|entry| entry.ok().map(|entry| entry.path()))
+        .collect();
+    entries.sort();
+    for entry in entries {
+        if entry.is_dir() {
+            architecture_files(&entry, found)?;
+        } else if entry.extension().is_some_and(|extension| extension == "arch") {
+            found.push(entry);
+        }
+    }
+    Ok(())
+}
+
+/// One diagnostic as a JSON object, positions as line and column (from 1) beside the bytes.
+pub fn diagnostic_json(diagnostic: &Diagnostic, source: &SourceFile) -> serde_json::Value {
+    let place = |offset: usize| {
+        let (line, column) = source.line_column(offset);
+        json!({"line": line, "column": column})
+    };
+    json!({
+        "file": source.name,
+        "code": diagnostic.code.as_str(),
+        "severity": if diagnostic.is_error() { "error" } else { "warning" },
+        "message": diagnostic.message,
+        "span": {"start": diagnostic.span.start, "end": diagnostic.span.end},
+        "start": place(diagnostic.span.start),
+        "end": place(diagnostic.span.end),
+        "label": diagnostic.label,
+        "hints": diagnostic.hints,
+        "related": diagnostic.related.iter().map(|(span, label)| json!({
+            "label": label, "span": {"start": span.start, "end": span.end}, "start": place(span.start),
+        })).collect::<Vec<_>>(),
+    })
 }
 
 pub fn run(arguments: &CheckArguments) -> Result<ExitCode, String> {
-    let (mut errors, mut warnings, mut unreadable) = (0usize, 0usize, 0usize);
+    let mut files = Vec::new();
     for path in &arguments.files {
+        architecture_files(path, &mut files)?;
+    }
+    if files.is_empty() {
+        let given: Vec<String> = arguments.files.iter().map(|path| path.display().to_string()).collect();
+        return Err(format!("no `.arch` file in {}", given.join(", ")));
+    }
+    let (mut errors, mut warnings, mut unreadable) = (0usize, 0usize, 0usize);
+    let mut lines = String::new();
+    for path in &files {
         match compile_file(path) {
             Ok((source, compiled)) => {
-                print_diagnostics(&source, &compiled);
+                match arguments.message_format {
+                    MessageFormat::Human => print_diagnostics(&source, &compiled),
+                    MessageFormat::Json => {
+                        for diagnostic in &compiled.diagnostics {
+                            lines.push_str(&diagnostic_json(diagnostic, &source).to_string());
+                            lines.push('\n');
+                        }
+                    }
+                }
                 let file_errors = compiled.diagnostics.iter().filter(|diagnostic| diagnostic.is_error()).count();
                 errors += file_errors;
                 warnings += compiled.diagnostics.len() - file_errors;
             }
             Err(message) => {
-                crate::say!("error: {message}\n");
+                match arguments.message_format {
+                    MessageFormat::Human => crate::say!("error: {message}\n"),
+                    MessageFormat::Json => {
+                        let object = json!({"file": path.display().to_string(), "code": null, "severity": "error", "message": message});
+                        lines.push_str(&object.to_string());
+                        lines.push('\n');
+                    }
+                }
                 unreadable += 1;
             }
         }
     }
+    print_stdout(&lines)?;
     crate::say!(
         "checked {} file{}: {errors} error{}, {warnings} warning{}{}",
-        arguments.files.len(),
-        plural(arguments.files.len()),
+        files.len(),
+        plural(files.len()),
         plural(errors),
         plural(warnings),
         if unreadable > 0 { format!(", {unreadable} unreadable") } else { String::new() }

@@ -3,8 +3,12 @@
 pub mod ab;
 pub mod check;
 pub mod compile;
+pub mod completions;
+pub mod explain;
+pub mod list;
 pub mod measures;
 pub mod merge;
+pub mod new;
 pub mod render;
 pub mod replay;
 pub mod reproduce;
