@@ -2,7 +2,7 @@
 //! rendering of their diagnostics.
 
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use subsume_dsl::diagnostic::{render, Colour};
 use subsume_dsl::plan::Plan;
 use subsume_dsl::robot::{ProfileLibrary, RobotProfile};
@@ -14,10 +14,7 @@ use subsume_runtime::run::experiment::SetupProblem;
 /// (the shipped layout: `architectures/` and `robots/` side by side), and in the working
 /// directory, before the built-in ones.
 pub fn profile_library_for(path: &Path) -> ProfileLibrary {
-    let directory = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let mut directories = vec![directory.join("robots"), directory.join("..").join("robots"), PathBuf::from("robots")];
-    directories.dedup();
-    ProfileLibrary::with_directories(directories)
+    ProfileLibrary::for_architecture(path)
 }
 
 /// Reads and compiles one architecture file.

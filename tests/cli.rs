@@ -321,3 +321,24 @@ fn command_line_conventions() {
     let plain = subsume(&["check", "--color", "never", path_str(&directory.join("nested"))]);
     assert!(!text(&plain).contains("\u{1b}["));
 }
+
+/// The non-Rust snapshot route: a golden plan file, and `check --against` that fails on a
+/// difference and shows it.
+#[test]
+fn check_against_a_golden_plan() {
+    let directory = scratch("golden", true);
+    let golden = directory.join("obelix3.plan");
+    let compiled = subsume(&["compile", "obelix3", "--emit", "plan"]);
+    std::fs::write(&golden, &compiled.stdout).unwrap();
+    let same = subsume(&["check", "obelix3", "--against", path_str(&golden)]);
+    assert!(same.status.success(), "{}", text(&same));
+    let changed = String::from_utf8(compiled.stdout).unwrap().replacen("history: 0", "history: 9", 1);
+    std::fs::write(&golden, changed).unwrap();
+    let differs = subsume(&["check", "obelix3", "--against", path_str(&golden)]);
+    assert_eq!(differs.status.code(), Some(1));
+    assert!(
+        text(&differs).contains("-   history: 9") && text(&differs).contains("+   history: 0"),
+        "{}",
+        text(&differs)
+    );
+}

@@ -1,5 +1,30 @@
 //! The subsume architecture language.
 //!
+//! # Snapshot-testing your own architectures
+//!
+//! [`compile_path`] and [`compile_str`] are the stable entry points: they give the checked
+//! plan or every diagnostic, and both have a text form made for golden files and snapshot
+//! tools such as insta ([`Checked::plan_text`], [`Failed::rendered`]).
+//!
+//! ```
+//! let text = "architecture mine {
+//!     robot obelix
+//!     behavior wander {
+//!         applicable always
+//!         reward { +1 if action == forward
+//!                   0 otherwise }
+//!     }
+//!     subsumption { wander }
+//! }";
+//! let checked = subsume_dsl::compile_str("mine.arch", text).expect("it compiles");
+//! assert_eq!(checked.plan.architecture, "mine");
+//! assert!(checked.plan_text().contains("behavior wander"));
+//!
+//! let failed = subsume_dsl::compile_str("bad.arch", &text.replace("forward", "forwards")).unwrap_err();
+//! assert_eq!(failed.diagnostics[0].code.as_str(), "E0105");
+//! assert!(failed.rendered().contains("--> bad.arch:5:"));
+//! ```
+//!
 //! The pipeline, one module per stage: [`parse`] (text to syntax tree, the only user of pest),
 //! [`lower`] (syntax tree to [`plan::Plan`], resolving names against a [`robot::RobotProfile`]),
 //! [`validate`] (graph checks on the plan). [`emit`] renders a plan; [`diagnostic`] renders
@@ -68,6 +93,85 @@ fn normalise_text(text: &str) -> String {
         }
     }
     normal
+}
+
+/// A file that compiled: its plan, the robot profile it was resolved against, and any warnings.
+#[derive(Debug, Clone)]
+pub struct Checked {
+    pub source: SourceFile,
+    pub plan: Plan,
+    pub profile: RobotProfile,
+    pub warnings: Vec<Diagnostic>,
+}
+
+impl Checked {
+    /// The plan's stable text, the form to snapshot: it changes only when the plan does.
+    pub fn plan_text(&self) -> String {
+        emit::plan_text(&self.plan)
+    }
+}
+
+/// A file that did not compile: every diagnostic, errors and warnings, in file order.
+#[derive(Debug, Clone)]
+pub struct Failed {
+    pub source: SourceFile,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+impl Failed {
+    /// Every diagnostic rendered as `subsume check` shows it (without colour), to snapshot.
+    pub fn rendered(&self) -> String {
+        self.diagnostics
+            .iter()
+            .map(|diagnostic| diagnostic::render(diagnostic, &self.source, diagnostic::Colour::Plain))
+            .collect::<Vec<_>>()
+            .join("\n\n")
+    }
+}
+
+impl std::fmt::Display for Failed {
+    fn fmt(&self, formatter: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        formatter.write_str(&self.rendered())
+    }
+}
+
+impl std::error::Error for Failed {}
+
+fn checked_or_failed(source: SourceFile, compiled: Compiled) -> Result<Checked, Failed> {
+    match (compiled.plan, compiled.profile) {
+        (Some(plan), Some(profile)) => Ok(Checked { source, plan, profile, warnings: compiled.diagnostics }),
+        _ => Err(Failed { source, diagnostics: compiled.diagnostics }),
+    }
+}
+
+/// Compiles architecture text against the built-in robot profiles and those in a `robots/`
+/// folder of the working directory. `name` names the text in diagnostics.
+pub fn compile_str(name: &str, text: &str) -> Result<Checked, Failed> {
+    let (source, compiled) =
+        compile_bytes(name, text.as_bytes(), &ProfileLibrary::for_architecture(std::path::Path::new(name)));
+    checked_or_failed(source, compiled)
+}
+
+/// Reads and compiles an architecture file, finding robot profiles as `subsume` does (see
+/// [`ProfileLibrary::for_architecture`]). A file that cannot be read is one diagnostic.
+pub fn compile_path(path: impl AsRef<std::path::Path>) -> Result<Checked, Failed> {
+    let path = path.as_ref();
+    let name = path.display().to_string();
+    match std::fs::read(path) {
+        Ok(bytes) => {
+            let (source, compiled) = compile_bytes(&name, &bytes, &ProfileLibrary::for_architecture(path));
+            checked_or_failed(source, compiled)
+        }
+        Err(error) => Err(Failed {
+            source: SourceFile::new(&name, ""),
+            diagnostics: vec![Diagnostic::new(
+                Code::EmptyFile,
+                Span::new(0, 0),
+                format!("cannot read {name}: {error}"),
+            )
+            .with_label("unreadable")],
+        }),
+    }
 }
 
 /// Compiles raw bytes, as read from a file: text that is not UTF-8 is one diagnostic. Returns

@@ -399,6 +399,17 @@ impl ProfileLibrary {
         ProfileLibrary { search_directories: directories.into_iter().collect() }
     }
 
+    /// The profiles an architecture file at `path` finds: `robots/` beside it, one level up
+    /// from it (the shipped layout: `architectures/` and `robots/` side by side), and in the
+    /// working directory, before the built-in ones.
+    pub fn for_architecture(path: &Path) -> ProfileLibrary {
+        let directory = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let mut directories =
+            vec![directory.join("robots"), directory.join("..").join("robots"), PathBuf::from("robots")];
+        directories.dedup();
+        ProfileLibrary::with_directories(directories)
+    }
+
     /// `Ok(None)` when no profile of that name exists anywhere; `Err` when one exists but is broken.
     pub fn find(&self, name: &str) -> Result<Option<RobotProfile>, FileProblems> {
         if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {

@@ -19,6 +19,11 @@ pub struct CheckArguments {
     /// label, hints and related places).
     #[arg(long, value_enum, default_value_t = MessageFormat::Human)]
     pub message_format: MessageFormat,
+    /// A golden file: the one architecture's plan text (`subsume compile --emit plan`), or its
+    /// diagnostics when it does not compile, must equal this file; a difference is shown and
+    /// exits 1.
+    #[arg(long, value_name = "GOLDEN")]
+    pub against: Option<PathBuf>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -70,7 +75,63 @@ pub fn diagnostic_json(diagnostic: &Diagnostic, source: &SourceFile) -> serde_js
     })
 }
 
+/// Compares one architecture's plan text (or rendered diagnostics) with a golden file.
+fn check_against(path: &Path, golden: &Path) -> Result<ExitCode, String> {
+    let expected =
+        std::fs::read_to_string(golden).map_err(|error| format!("cannot read {}: {error}", golden.display()))?;
+    let (source, compiled) = compile_file(path)?;
+    let actual = match &compiled.plan {
+        Some(plan) => subsume_dsl::emit::plan_text(plan),
+        None => compiled
+            .diagnostics
+            .iter()
+            .map(|diagnostic| {
+                subsume_dsl::diagnostic::render(diagnostic, &source, subsume_dsl::diagnostic::Colour::Plain) + "\n\n"
+            })
+            .collect(),
+    };
+    if actual == expected {
+        crate::say!("{} matches {}", path.display(), golden.display());
+        return Ok(ExitCode::SUCCESS);
+    }
+    let (expected_lines, actual_lines): (Vec<&str>, Vec<&str>) = (expected.lines().collect(), actual.lines().collect());
+    let first = expected_lines
+        .iter()
+        .zip(&actual_lines)
+        .position(|(a, b)| a != b)
+        .unwrap_or(expected_lines.len().min(actual_lines.len()));
+    let mut shown = format!("{} differs from {} from line {}:\n", path.display(), golden.display(), first + 1);
+    // The lines that differ from there on, up to where the two agree again (at most eight).
+    let mut index = first;
+    while index < expected_lines.len().max(actual_lines.len()) && index < first + 8 {
+        let (golden_line, now_line) = (expected_lines.get(index), actual_lines.get(index));
+        if golden_line == now_line {
+            break;
+        }
+        if let Some(line) = golden_line {
+            shown.push_str(&format!("- {line}\n"));
+        }
+        if let Some(line) = now_line {
+            shown.push_str(&format!("+ {line}\n"));
+        }
+        index += 1;
+    }
+    shown.push_str(&format!(
+        "(- golden, + now; accept the change with `subsume compile {} --emit plan > {}`)",
+        path.display(),
+        golden.display()
+    ));
+    crate::say!("{shown}");
+    Ok(ExitCode::from(1))
+}
+
 pub fn run(arguments: &CheckArguments) -> Result<ExitCode, String> {
+    if let Some(golden) = &arguments.against {
+        let [path] = arguments.files.as_slice() else {
+            return Err("--against compares one architecture file with one golden file".into());
+        };
+        return check_against(path, golden);
+    }
     let mut files = Vec::new();
     for path in &arguments.files {
         architecture_files(path, &mut files)?;
