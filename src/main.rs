@@ -53,6 +53,8 @@ enum Command {
     Ab(commands::ab::AbArguments),
     /// Combine the partial results of `--shard` runs into one report.
     Merge(commands::merge::MergeArguments),
+    /// What an architecture can name for a robot: actions, sonar groups and bins, BUMP, STUCK.
+    Robot(commands::robot::RobotArguments),
     /// List every measure: unit, which direction is better, range, definition.
     Measures(commands::measures::MeasuresArguments),
 }
@@ -76,6 +78,7 @@ fn main() -> ExitCode {
         Command::Ab(arguments) => commands::ab::run(&arguments),
         Command::Merge(arguments) => commands::merge::run(&arguments),
         Command::Measures(arguments) => commands::measures::run(&arguments),
+        Command::Robot(arguments) => commands::robot::run(&arguments),
     };
     match result {
         Ok(code) => code,

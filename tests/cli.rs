@@ -342,3 +342,26 @@ fn check_against_a_golden_plan() {
         text(&differs)
     );
 }
+
+#[test]
+fn the_robots_page_is_what_subsume_robot_prints() {
+    let output = subsume(&["robot", "obelix", "--markdown"]);
+    assert!(output.status.success(), "{}", text(&output));
+    let printed = String::from_utf8(output.stdout).unwrap();
+    let page = std::fs::read_to_string(workspace().join("docs/robots.md")).unwrap();
+    assert!(page.ends_with(&printed), "docs/robots.md is stale: run `subsume robot obelix --markdown` into it");
+    for name in ["`forward`", "`left45`", "`sonar.front.BIN`", "`s7.BIN`", "`bump`", "`stuck`"] {
+        assert!(printed.contains(name), "{name} missing");
+    }
+}
+
+/// The annotated example of the language reference compiles without a diagnostic.
+#[test]
+fn the_language_reference_example_compiles() {
+    let page = std::fs::read_to_string(workspace().join("docs/language.md")).unwrap();
+    let section = page.split("## A complete example").nth(1).expect("the section exists");
+    let block = section.split("```").nth(1).expect("its code block");
+    let checked = subsume_dsl::compile_str("example.arch", block).unwrap_or_else(|failed| panic!("{failed}"));
+    assert_eq!(checked.plan.architecture, "box_pusher");
+    assert!(checked.warnings.is_empty(), "{:?}", checked.warnings);
+}

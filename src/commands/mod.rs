@@ -12,6 +12,7 @@ pub mod new;
 pub mod render;
 pub mod replay;
 pub mod reproduce;
+pub mod robot;
 pub mod run;
 pub mod studies;
 pub mod study;
