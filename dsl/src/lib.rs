@@ -70,12 +70,37 @@ pub fn compile(source: &SourceFile, profiles: &ProfileLibrary) -> Compiled {
         Err(diagnostic) => return Compiled { plan: None, profile: None, diagnostics: vec![diagnostic] },
     };
     let lower::Lowered { plan, profile, provenance, mut diagnostics } = lower::lower(&architecture, profiles);
-    if !diagnostics.iter().any(Diagnostic::is_error) {
-        diagnostics.extend(validate::validate(&plan, &provenance));
+    // The graph checks run beside every other error, unless an error broke the graph itself
+    // (a behavior declared twice, wiring missing or naming what does not exist): then they
+    // would only repeat it.
+    if !diagnostics.iter().any(|diagnostic| diagnostic.is_error() && breaks_the_graph(diagnostic.code)) {
+        // Beside other errors only the graph's own errors are kept: a warning such as W0304
+        // reads conditions, and a condition that failed to lower would mislead it.
+        let clean = !diagnostics.iter().any(Diagnostic::is_error);
+        diagnostics
+            .extend(validate::validate(&plan, &provenance).into_iter().filter(|found| clean || found.is_error()));
     }
     diagnostics.sort_by_key(|diagnostic| (diagnostic.span.start, diagnostic.code));
     let ok = !diagnostics.iter().any(Diagnostic::is_error);
     Compiled { plan: ok.then_some(plan), profile: profile.filter(|_| ok), diagnostics }
+}
+
+/// Errors after which the plan's graph is not the one written, so graph checks are skipped.
+fn breaks_the_graph(code: Code) -> bool {
+    matches!(
+        code,
+        Code::DuplicateBehavior
+            | Code::BadWiringCount
+            | Code::UnwiredBehavior
+            | Code::UndeclaredBehavior
+            | Code::RepeatedInChain
+            | Code::MissingStart
+            | Code::UnknownState
+            | Code::MultipleChains
+            | Code::DuplicateItem
+            | Code::UnknownRobot
+            | Code::MissingRobot
+    )
 }
 
 /// A file's text as the grammar reads it: without a leading byte-order mark, and with old Mac
