@@ -1,5 +1,5 @@
-//! Fuzzing every input kind the runtime reads: mutated world files, robot profiles and table
-//! files must give a result or an error, never a panic or a hang. Time-boxed by case counts
+//! Fuzzing every input kind the runtime reads: mutated world files, robot profiles, table files
+//! and traces must give a result or an error, never a panic or a hang. Time-boxed by case counts
 //! (a few seconds in all) so that it runs in every CI build.
 
 mod common;
@@ -9,6 +9,8 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use subsume_dsl::robot::{ProfileLibrary, RobotProfile, BUILTIN_PROFILES};
 use subsume_runtime::run::experiment::{ExperimentSetup, NamedText};
+use subsume_runtime::run::tables_file::TablesFile;
+use subsume_runtime::run::trace::Trace;
 use subsume_runtime::run::Experiment;
 use subsume_runtime::sim::body::RobotBody;
 use subsume_runtime::sim::world::World;
@@ -108,8 +110,14 @@ proptest! {
     #[test]
     fn mutated_table_files_load_or_are_refused(seed in any::<u64>()) {
         let experiment = setup(&shipped("architectures/obelix3.arch"), &shipped("worlds/original.toml"), &[], 1, 30).unwrap();
-        let tables = serde_json::to_string(&experiment.run(1, Default::default()).tables()).unwrap();
-        let text = mutate(&tables, seed);
+        let tables = experiment.run(1, Default::default()).tables().to_json().unwrap();
+        let mutated = mutate(&tables, seed);
+        // A mutation that still reads as tables is signed again, so that the checks behind the
+        // checksum are fuzzed too; any other is given as it is (and the checksum refuses it).
+        let text = match serde_json::from_str::<TablesFile>(&mutated) {
+            Ok(readable) => readable.to_json().unwrap(),
+            Err(_) => mutated,
+        };
         let source = subsume_dsl::source::SourceFile::new("obelix3.arch", shipped("architectures/obelix3.arch"));
         let compiled = subsume_dsl::compile(&source, &ProfileLibrary::default());
         let world = shipped("worlds/original.toml");
@@ -124,6 +132,20 @@ proptest! {
         });
         if let Ok(experiment) = loaded {
             let _ = experiment.run(1, Default::default());
+        }
+    }
+
+    #[test]
+    fn mutated_traces_load_or_are_refused(seed in any::<u64>()) {
+        let experiment = setup(&shipped("architectures/obelix6.arch"), &shipped("worlds/original.toml"), &[], 2, 20).unwrap();
+        let options = subsume_runtime::run::experiment::RunOptions { record_trace: true, reload_tables: None };
+        let trace = serde_json::to_string(&experiment.run(1, options).trace.unwrap()).unwrap();
+        if let Ok(read) = Trace::from_json("fuzz.json", &mutate(&trace, seed)) {
+            // A trace that loads can be read at every move without a panic.
+            for trial in &read.trials {
+                let _ = trial.boxes_after(trial.moves());
+                let _ = trial.box_paths();
+            }
         }
     }
 }
