@@ -10,13 +10,6 @@ use subsume_dsl::source::SourceFile;
 use subsume_dsl::Compiled;
 use subsume_runtime::run::experiment::SetupProblem;
 
-/// Robot profiles are looked up in `robots/` beside the architecture, one level up from it
-/// (the shipped layout: `architectures/` and `robots/` side by side), and in the working
-/// directory, before the built-in ones.
-pub fn profile_library_for(path: &Path) -> ProfileLibrary {
-    ProfileLibrary::for_architecture(path)
-}
-
 /// Reads and compiles one architecture file.
 pub fn compile_file(path: &Path) -> Result<(SourceFile, Compiled), String> {
     if is_bare_name(path) {
@@ -25,7 +18,7 @@ pub fn compile_file(path: &Path) -> Result<(SourceFile, Compiled), String> {
         return Ok(subsume_dsl::compile_bytes(&origin.describe(), text.as_bytes(), &ProfileLibrary::default()));
     }
     let bytes = std::fs::read(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
-    Ok(subsume_dsl::compile_bytes(&path.display().to_string(), &bytes, &profile_library_for(path)))
+    Ok(subsume_dsl::compile_bytes(&path.display().to_string(), &bytes, &ProfileLibrary::for_architecture(path)))
 }
 
 /// A name without a folder or an extension: the name of a shipped file.
@@ -128,7 +121,7 @@ pub fn read_text(path: &Path) -> Result<String, String> {
 
 /// The body of a robot profile, found as architectures find theirs (beside `near`, then built in).
 pub fn load_body(robot: &str, near: &Path) -> Result<subsume_runtime::sim::body::RobotBody, String> {
-    let profile = profile_library_for(near)
+    let profile = ProfileLibrary::for_architecture(near)
         .find(robot)
         .map_err(|error| error.to_string())?
         .ok_or_else(|| format!("unknown robot `{robot}`"))?;

@@ -342,15 +342,23 @@ pub fn write_report(
         let mut replays = Vec::new();
         for index in &study.trajectories {
             let experiment = &study.experiments[*index];
-            let (svg, trace) = trajectory_picture(study, *index, 1)?;
+            let trace = traced_run(study, *index, 1)?;
+            let svg = trajectory_picture(study, *index, &trace)?;
             let caption = "the last trial of seed 1; the path is coloured by the behavior in control".to_string();
             let title = format!("{}: trajectory", experiment.label);
             figures
                 .push((format!("{}-trajectory-{}", study.name, experiment.id), ReportFigure { title, svg, caption }));
             for seed in &options.replay_seeds.0 {
-                let trace = if *seed == 1 { trace.clone() } else { trajectory_picture(study, *index, *seed)?.1 };
+                // Seed 1 is the picture's run; any other seed is run once more, for its trace only.
+                let other;
+                let trace = if *seed == 1 {
+                    &trace
+                } else {
+                    other = traced_run(study, *index, *seed)?;
+                    &other
+                };
                 let title = format!("{}, seed {seed}", experiment.label);
-                let arm = ReplayArm { title, trace: &trace };
+                let arm = ReplayArm { title, trace };
                 let id = format!("{}-{}-{seed}", study.name, experiment.id);
                 replays.push(ReportReplay {
                     experiments: vec![experiment.id.clone()],
@@ -370,7 +378,8 @@ pub fn write_report(
             }
             seen.push(name.clone());
         }
-        let mut markdown = study_markdown(summary);
+        let study_text = study_markdown(summary);
+        let mut markdown = study_text.clone();
         if !figures.is_empty() {
             markdown.push_str("### Figures\n\n");
             for (name, figure) in &figures {
@@ -388,7 +397,7 @@ pub fn write_report(
         // The page repeats the study's Markdown without its list of picture files.
         sections.push(StudySection {
             summary,
-            markdown: study_markdown(summary),
+            markdown: study_text,
             figures: figures.into_iter().map(|(_, figure)| figure).collect(),
             replays,
         });
@@ -424,20 +433,23 @@ fn safe_file_part(text: &str) -> String {
     part.trim_matches('-').chars().take(60).collect()
 }
 
-/// The robot's path and coverage in the last trial of `seed` of one experiment (after its
-/// source experiment, for a transfer experiment, so that it loads the same tables), and the
-/// run's trace.
-fn trajectory_picture(study: &Study, index: usize, seed: u64) -> Result<(String, Trace), String> {
+/// The trace of one experiment's run with `seed` (after its source experiment, for a transfer
+/// experiment, so that it loads the same tables).
+fn traced_run(study: &Study, index: usize, seed: u64) -> Result<Trace, String> {
     let experiment = &study.experiments[index];
     let tables = experiment.load_tables_from.map(|source| {
         study.experiments[source].setup.run(seed, RunOptions { record_trace: false, reload_tables: None }).tables()
     });
     let output = experiment.setup.run(seed, RunOptions { record_trace: true, reload_tables: tables.as_ref() });
-    let trace = output.trace.ok_or("internal error: no trace recorded")?;
+    output.trace.ok_or_else(|| "internal error: no trace recorded".to_string())
+}
+
+/// The robot's path and coverage in the last trial of a traced run of one experiment.
+fn trajectory_picture(study: &Study, index: usize, trace: &Trace) -> Result<String, String> {
+    let experiment = &study.experiments[index];
     let trial = trace.trials.last().ok_or("internal error: an empty trace")?;
-    let world = experiment.setup.world_for(seed);
-    let title = format!("{}: trial {} of seed {seed}", experiment.label, trace.trials.len());
-    let view = TrialView { trace: &trace, trial, colour: PathColour::Behavior };
-    let svg = map_svg(&world, experiment.setup.body(), Some(&view), &title);
-    Ok((svg, trace))
+    let world = experiment.setup.world_for(trace.seed);
+    let title = format!("{}: trial {} of seed {}", experiment.label, trace.trials.len(), trace.seed);
+    let view = TrialView { trace, trial, colour: PathColour::Behavior };
+    Ok(map_svg(&world, experiment.setup.body(), Some(&view), &title))
 }

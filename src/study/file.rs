@@ -3,13 +3,14 @@
 //! pictures to draw. Everything is checked before any run starts; errors name file and line.
 
 use crate::embedded::{self, Origin};
-use crate::inputs::{profile_library_for, stderr_colour};
+use crate::inputs::stderr_colour;
 use crate::study::readings::Reading;
 use crate::study::stats::{Verdict, DEFAULT_MIN_PAIRS};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use subsume_dsl::diagnostic::render;
 use subsume_dsl::file_problems::{FieldProblem, FileProblems};
+use subsume_dsl::robot::ProfileLibrary;
 use subsume_dsl::source::{SourceFile, Span};
 use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, SetupProblem};
 use subsume_runtime::run::measure_info::{measure_info, Direction};
@@ -549,7 +550,7 @@ fn load_experiment(
         Origin::Disk(path) => path.clone(),
         Origin::Builtin(name) => PathBuf::from(name),
     };
-    let library = profile_library_for(&architecture_path);
+    let library = ProfileLibrary::for_architecture(&architecture_path);
     let (source, compiled) =
         subsume_dsl::compile_bytes(&architecture_origin.describe(), architecture_text.as_bytes(), &library);
     let (Some(plan), Some(profile)) = (compiled.plan.clone(), compiled.profile.clone()) else {
