@@ -37,6 +37,8 @@ enum Command {
     Man,
     /// Check architecture files and print every diagnostic; exit 1 on any error.
     Check(commands::check::CheckArguments),
+    /// Lay architecture files out in the one canonical layout (`--check` for CI).
+    Fmt(commands::fmt::FmtArguments),
     /// Compile one architecture and print its plan as text, JSON or Graphviz.
     Compile(commands::compile::CompileArguments),
     /// Draw a world map as SVG or PNG, with a run's trace if given.
@@ -69,6 +71,7 @@ fn main() -> ExitCode {
         Command::Completions(arguments) => commands::completions::run(&arguments),
         Command::Man => commands::completions::man(),
         Command::Check(arguments) => commands::check::run(&arguments),
+        Command::Fmt(arguments) => commands::fmt::run(&arguments),
         Command::Compile(arguments) => commands::compile::run(&arguments),
         Command::Render(arguments) => commands::render::run(&arguments),
         Command::Replay(arguments) => commands::replay::run(&arguments),

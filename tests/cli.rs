@@ -304,6 +304,8 @@ fn command_line_conventions() {
         let checked = subsume(&["check", path_str(&path)]);
         assert!(checked.status.success(), "{}", text(&checked));
         assert!(text(&checked).contains("0 errors, 0 warnings"));
+        let formatted = subsume(&["fmt", "--check", path_str(&path)]);
+        assert!(formatted.status.success(), "the {flag} template is formatted: {}", text(&formatted));
         assert_eq!(
             subsume(&["new", stem, flag, "-o", path_str(&path)]).status.code(),
             Some(1),
@@ -364,4 +366,60 @@ fn the_language_reference_example_compiles() {
     let checked = subsume_dsl::compile_str("example.arch", block).unwrap_or_else(|failed| panic!("{failed}"));
     assert_eq!(checked.plan.architecture, "box_pusher");
     assert!(checked.warnings.is_empty(), "{:?}", checked.warnings);
+}
+
+/// `subsume fmt` rewrites files in place (comments kept), `--check` shows a diff and fails,
+/// standard input goes to standard output, and a file with a syntax error is left untouched.
+#[test]
+fn fmt_formats_in_place_checks_and_reads_standard_input() {
+    let directory = scratch("fmt", true);
+    let messy = "# keep me\narchitecture messy { robot obelix; behavior w { applicable always  # always on\n\
+        reward { +1 if forward; 0 otherwise } } subsumption { w } }\n";
+    let path = directory.join("messy.arch");
+    std::fs::write(&path, messy).unwrap();
+    let broken_path = directory.join("nested/broken.arch");
+    std::fs::create_dir_all(broken_path.parent().unwrap()).unwrap();
+    std::fs::write(&broken_path, "architecture broken { robot obelix").unwrap();
+
+    let checked = subsume(&["fmt", "--check", path_str(&path)]);
+    assert_eq!(checked.status.code(), Some(1), "{}", text(&checked));
+    let diff = String::from_utf8_lossy(&checked.stdout);
+    assert!(diff.contains("+    behavior w {") && diff.contains("-architecture messy {"), "{diff}");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), messy, "--check changes nothing");
+
+    let formatted = subsume(&["fmt", path_str(&directory)]);
+    assert_eq!(formatted.status.code(), Some(1), "the broken file fails the run: {}", text(&formatted));
+    assert!(text(&formatted).contains("1 of 2 files reformatted") && text(&formatted).contains("broken.arch:1:"));
+    assert_eq!(std::fs::read_to_string(&broken_path).unwrap(), "architecture broken { robot obelix");
+    let expected = "\
+# keep me
+architecture messy {
+    robot obelix
+    behavior w {
+        applicable always  # always on
+        reward {
+            +1 if forward
+             0 otherwise
+        }
+    }
+    subsumption {
+        w
+    }
+}
+";
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), expected);
+    let again = subsume(&["fmt", "--check", path_str(&path)]);
+    assert!(again.status.success() && text(&again).contains("0 of 1 file would be reformatted"), "{}", text(&again));
+
+    let mut piped = std::process::Command::new(env!("CARGO_BIN_EXE_subsume"))
+        .args(["fmt", "-"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    use std::io::Write;
+    piped.stdin.take().unwrap().write_all(messy.as_bytes()).unwrap();
+    let output = piped.wait_with_output().unwrap();
+    assert!(output.status.success());
+    assert_eq!(String::from_utf8(output.stdout).unwrap(), expected);
 }

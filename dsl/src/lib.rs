@@ -28,12 +28,13 @@
 //! The pipeline, one module per stage: [`parse`] (text to syntax tree, the only user of pest),
 //! [`lower`] (syntax tree to [`plan::Plan`], resolving names against a [`robot::RobotProfile`]),
 //! [`validate`] (graph checks on the plan). [`emit`] renders a plan; [`diagnostic`] renders
-//! problems. [`compile`] runs the whole pipeline.
+//! problems. [`compile`] runs the whole pipeline. [`format`] lays a file out canonically.
 
 pub mod ast;
 pub mod diagnostic;
 pub mod emit;
 pub mod file_problems;
+pub mod format;
 pub mod lower;
 pub mod overrides;
 pub mod parse;
@@ -197,6 +198,20 @@ pub fn compile_path(path: impl AsRef<std::path::Path>) -> Result<Checked, Failed
             .with_label("unreadable")],
         }),
     }
+}
+
+/// Formats raw bytes, as read from a file, in the canonical layout ([`format`]): the formatted
+/// text, or the diagnostic that stops the file from being read (not UTF-8, a syntax error).
+pub fn format_bytes(name: &str, bytes: &[u8]) -> Result<String, Failed> {
+    let text = match std::str::from_utf8(bytes) {
+        Ok(text) => normalise_text(text),
+        Err(_) => {
+            let (source, compiled) = compile_bytes(name, bytes, &ProfileLibrary::default());
+            return Err(Failed { source, diagnostics: compiled.diagnostics });
+        }
+    };
+    format::format_text(&text)
+        .map_err(|diagnostic| Failed { source: SourceFile::new(name, text), diagnostics: vec![diagnostic] })
 }
 
 /// Compiles raw bytes, as read from a file: text that is not UTF-8 is one diagnostic. Returns

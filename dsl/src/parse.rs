@@ -1,4 +1,5 @@
-//! Stage 1: text to syntax tree. The only module that touches pest.
+//! Stage 1: text to syntax tree. With the formatter, which lays out its concrete tree, the only
+//! module that touches pest.
 
 use crate::ast::*;
 use crate::diagnostic::{Code, Diagnostic};
@@ -26,13 +27,18 @@ pub(crate) const MAX_NESTING: usize = 64;
 /// Parses one architecture file. On failure the single syntax error is returned; pest stops at
 /// the first one, and later stages gather every other kind of error.
 pub(crate) fn parse(text: &str) -> Result<Architecture, Diagnostic> {
+    concrete_tree(text).map(build_architecture)
+}
+
+/// The concrete tree of a file, every token in source order: what the formatter lays out.
+/// The same checks and syntax errors as [`parse`].
+pub(crate) fn concrete_tree(text: &str) -> Result<Pair<'_, Rule>, Diagnostic> {
     if let Some(diagnostic) = check_not_empty(text).or_else(|| check_nesting(text)) {
         return Err(diagnostic);
     }
     let mut pairs = ArchitectureParser::parse(Rule::file, text).map_err(|error| syntax_error(error, text))?;
     let file = pairs.next().expect("the file rule always yields one pair");
-    let architecture = file.into_inner().next().expect("a file holds one architecture");
-    Ok(build_architecture(architecture))
+    Ok(file.into_inner().next().expect("a file holds one architecture"))
 }
 
 fn check_not_empty(text: &str) -> Option<Diagnostic> {

@@ -33,7 +33,7 @@ pub enum MessageFormat {
 }
 
 /// The `.arch` files a path names: itself, or every one under a folder, in name order.
-fn architecture_files(path: &Path, found: &mut Vec<PathBuf>) -> Result<(), String> {
+pub(crate) fn architecture_files(path: &Path, found: &mut Vec<PathBuf>) -> Result<(), String> {
     if !path.is_dir() {
         found.push(path.to_path_buf());
         return Ok(());

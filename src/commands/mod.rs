@@ -5,6 +5,7 @@ pub mod check;
 pub mod compile;
 pub mod completions;
 pub mod explain;
+pub mod fmt;
 pub mod list;
 pub mod measures;
 pub mod merge;

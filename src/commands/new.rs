@@ -35,8 +35,8 @@ architecture NAME {
     # Learned behaviors share these learner settings unless they give their own.
     learner {
         method = q
-        beta = 0.5
-        gamma = 0.9
+        beta   = 0.5
+        gamma  = 0.9
     }
 
     # The highest priority: gets the robot free when it is stuck.
@@ -69,7 +69,9 @@ architecture NAME {
     }
 
     # Highest priority first.
-    subsumption { unwedge > push > find }
+    subsumption {
+        unwedge > push > find
+    }
 }
 "#;
 

@@ -1,0 +1,126 @@
+//! `subsume fmt PATH... [--check]`: architecture files in the one canonical layout, in place;
+//! `--check` changes nothing and shows what would change; `-` formats standard input.
+
+use crate::commands::check::architecture_files;
+use crate::inputs::print_diagnostics_of;
+use crate::output::{print_stdout, write_file};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(clap::Args)]
+pub struct FmtArguments {
+    /// Architecture files (`.arch`), or folders to search for them; `-` formats standard input
+    /// to standard output.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Change nothing: show how each file would change (a unified diff on standard output) and
+    /// exit 1 if any would, for CI.
+    #[arg(long)]
+    pub check: bool,
+}
+
+/// What formatting one file found.
+enum Outcome {
+    AlreadyFormatted,
+    Changed,
+    /// Not read: not UTF-8 or a syntax error (shown), or unreadable.
+    Refused,
+}
+
+pub fn run(arguments: &FmtArguments) -> Result<ExitCode, String> {
+    if arguments.files.iter().any(|path| path.as_os_str() == "-") {
+        if arguments.files.len() > 1 {
+            return Err("`-` (standard input) is formatted alone; give files or `-`, not both".into());
+        }
+        return format_standard_input(arguments.check);
+    }
+    let mut files = Vec::new();
+    for path in &arguments.files {
+        architecture_files(path, &mut files)?;
+    }
+    if files.is_empty() {
+        let given: Vec<String> = arguments.files.iter().map(|path| path.display().to_string()).collect();
+        return Err(format!("no `.arch` file in {}", given.join(", ")));
+    }
+    let (mut changed, mut refused) = (0usize, 0usize);
+    for path in &files {
+        match format_file(path, arguments.check)? {
+            Outcome::AlreadyFormatted => {}
+            Outcome::Changed => changed += 1,
+            Outcome::Refused => refused += 1,
+        }
+    }
+    let files_word = |count: usize| if count == 1 { "file" } else { "files" };
+    let verb = if arguments.check { "would be reformatted" } else { "reformatted" };
+    let mut summary = format!("{changed} of {} {} {verb}", files.len(), files_word(files.len()));
+    if refused > 0 {
+        summary.push_str(&format!(
+            "; {refused} {} could not be read and {} left as {}",
+            files_word(refused),
+            if refused == 1 { "was" } else { "were" },
+            if refused == 1 { "it is" } else { "they are" }
+        ));
+    }
+    crate::say!("{summary}");
+    let failed = refused > 0 || (arguments.check && changed > 0);
+    Ok(if failed { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+fn format_file(path: &Path, check: bool) -> Result<Outcome, String> {
+    let bytes = match std::fs::read(path) {
+        Ok(bytes) => bytes,
+        Err(error) => {
+            crate::say!("error: cannot read {}: {error}\n", path.display());
+            return Ok(Outcome::Refused);
+        }
+    };
+    let name = path.display().to_string();
+    let formatted = match subsume_dsl::format_bytes(&name, &bytes) {
+        Ok(formatted) => formatted,
+        Err(failed) => {
+            print_diagnostics_of(&failed.source, &failed.diagnostics);
+            return Ok(Outcome::Refused);
+        }
+    };
+    if formatted.as_bytes() == bytes.as_slice() {
+        return Ok(Outcome::AlreadyFormatted);
+    }
+    if check {
+        let before = String::from_utf8_lossy(&bytes);
+        print_stdout(&unified_diff(&before, &formatted, &name))?;
+    } else {
+        // Formatting keeps every comment and the plan, so rewriting the file loses nothing.
+        write_file(path, formatted.as_bytes(), true)?;
+    }
+    Ok(Outcome::Changed)
+}
+
+fn format_standard_input(check: bool) -> Result<ExitCode, String> {
+    let mut bytes = Vec::new();
+    std::io::stdin().read_to_end(&mut bytes).map_err(|error| format!("cannot read standard input: {error}"))?;
+    match subsume_dsl::format_bytes("<stdin>", &bytes) {
+        Ok(formatted) if check => {
+            let before = String::from_utf8_lossy(&bytes);
+            print_stdout(&unified_diff(&before, &formatted, "<stdin>"))?;
+            Ok(if formatted.as_bytes() == bytes.as_slice() { ExitCode::SUCCESS } else { ExitCode::from(1) })
+        }
+        Ok(formatted) => {
+            print_stdout(&formatted)?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(failed) => {
+            print_diagnostics_of(&failed.source, &failed.diagnostics);
+            Err("standard input could not be read as an architecture; nothing was formatted".into())
+        }
+    }
+}
+
+/// A unified diff of a file before and after formatting, as `diff -u` prints it.
+fn unified_diff(before: &str, after: &str, name: &str) -> String {
+    similar::TextDiff::from_lines(before, after)
+        .unified_diff()
+        .context_radius(2)
+        .header(name, &format!("{name} (formatted)"))
+        .to_string()
+}
