@@ -4,6 +4,7 @@ mod commands;
 mod embedded;
 mod html;
 mod inputs;
+mod lsp;
 mod output;
 mod pictures;
 mod report_text;
@@ -39,6 +40,8 @@ enum Command {
     Check(commands::check::CheckArguments),
     /// Lay architecture files out in the one canonical layout (`--check` for CI).
     Fmt(commands::fmt::FmtArguments),
+    /// Run the language server on standard input and output, for editors (see editors/README.md).
+    Lsp,
     /// Compile one architecture and print its plan as text, JSON or Graphviz.
     Compile(commands::compile::CompileArguments),
     /// Draw a world map as SVG or PNG, with a run's trace if given.
@@ -72,6 +75,7 @@ fn main() -> ExitCode {
         Command::Man => commands::completions::man(),
         Command::Check(arguments) => commands::check::run(&arguments),
         Command::Fmt(arguments) => commands::fmt::run(&arguments),
+        Command::Lsp => lsp::run(),
         Command::Compile(arguments) => commands::compile::run(&arguments),
         Command::Render(arguments) => commands::render::run(&arguments),
         Command::Replay(arguments) => commands::replay::run(&arguments),

@@ -11,6 +11,7 @@ pub(crate) struct Name {
 
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Architecture {
+    pub span: Span,
     pub name: Name,
     pub robots: Vec<Name>,
     pub lets: Vec<Let>,
@@ -21,6 +22,7 @@ pub(crate) struct Architecture {
 
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Let {
+    pub span: Span,
     pub name: Name,
     pub value: Expr,
 }
@@ -61,6 +63,7 @@ pub(crate) struct Argument {
 
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Behavior {
+    pub span: Span,
     pub name: Name,
     pub items: Vec<BehaviorItem>,
 }
@@ -120,6 +123,7 @@ impl Wiring {
 
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct FromBlock {
+    pub span: Span,
     /// The state the rules apply in; `any` means every state.
     pub state: Name,
     pub rules: Vec<Rule>,

@@ -28,7 +28,8 @@
 //! The pipeline, one module per stage: [`parse`] (text to syntax tree, the only user of pest),
 //! [`lower`] (syntax tree to [`plan::Plan`], resolving names against a [`robot::RobotProfile`]),
 //! [`validate`] (graph checks on the plan). [`emit`] renders a plan; [`diagnostic`] renders
-//! problems. [`compile`] runs the whole pipeline. [`format`] lays a file out canonically.
+//! problems. [`compile`] runs the whole pipeline. [`format`] lays a file out canonically;
+//! [`outline`] lists what a file defines and uses, for editors.
 
 pub mod ast;
 pub mod diagnostic;
@@ -36,6 +37,7 @@ pub mod emit;
 pub mod file_problems;
 pub mod format;
 pub mod lower;
+pub mod outline;
 pub mod overrides;
 pub mod parse;
 pub mod plan;

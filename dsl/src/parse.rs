@@ -233,8 +233,10 @@ fn number(pair: Pair<Rule>) -> Number {
 }
 
 fn build_architecture(pair: Pair<Rule>) -> Architecture {
+    let span = pair.as_span().into();
     let mut inner = pair.into_inner();
     let mut architecture = Architecture {
+        span,
         name: name(inner.next().expect("architecture name")),
         robots: Vec::new(),
         lets: Vec::new(),
@@ -246,10 +248,11 @@ fn build_architecture(pair: Pair<Rule>) -> Architecture {
         match item.as_rule() {
             Rule::robot_decl => architecture.robots.push(name(item.into_inner().next().expect("robot name"))),
             Rule::let_decl => {
+                let span = item.as_span().into();
                 let mut parts = item.into_inner();
                 let name = name(parts.next().expect("let name"));
                 let value = build_expr(parts.next().expect("let value"));
-                architecture.lets.push(Let { name, value });
+                architecture.lets.push(Let { span, name, value });
             }
             Rule::learner_block => architecture.learners.push(build_learner(item)),
             Rule::behavior => architecture.behaviors.push(build_behavior(item)),
@@ -301,6 +304,7 @@ fn build_value(pair: Pair<Rule>) -> Value {
 }
 
 fn build_behavior(pair: Pair<Rule>) -> Behavior {
+    let span = pair.as_span().into();
     let mut inner = pair.into_inner();
     let behavior_name = name(inner.next().expect("behavior name"));
     let items = inner
@@ -348,7 +352,7 @@ fn build_behavior(pair: Pair<Rule>) -> Behavior {
             }
         })
         .collect();
-    Behavior { name: behavior_name, items }
+    Behavior { span, name: behavior_name, items }
 }
 
 fn build_condition(pair: Pair<Rule>) -> Condition {
@@ -373,6 +377,7 @@ fn build_fsm(pair: Pair<Rule>) -> Wiring {
         match item.as_rule() {
             Rule::start_decl => starts.push(name(item.into_inner().next().expect("start state"))),
             _ => {
+                let block_span = item.as_span().into();
                 let mut parts = item.into_inner();
                 let state = name(parts.next().expect("from state"));
                 let rules = parts
@@ -384,7 +389,7 @@ fn build_fsm(pair: Pair<Rule>) -> Wiring {
                         crate::ast::Rule { span, guard, target }
                     })
                     .collect();
-                blocks.push(FromBlock { state, rules });
+                blocks.push(FromBlock { span: block_span, state, rules });
             }
         }
     }

@@ -65,6 +65,21 @@ pub struct Action {
     pub turn_deg: f64,
 }
 
+impl Action {
+    /// The move in words: "straight ahead 12 in", "turn left 22.5 deg in place".
+    pub fn motion(&self) -> String {
+        let number = crate::file_problems::written_number;
+        match (self.forward_in, self.turn_deg) {
+            (forward, turn) if forward > 0.0 && turn != 0.0 => {
+                format!("{} in forward, then turn {} deg", number(forward), number(turn))
+            }
+            (forward, _) if forward > 0.0 => format!("straight ahead {} in", number(forward)),
+            (_, turn) if turn > 0.0 => format!("turn left {} deg in place", number(turn)),
+            (_, turn) => format!("turn right {} deg in place", number(-turn)),
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sonar {

@@ -50,7 +50,7 @@ fn the_trial_loop_goes_through_the_agent() {
 }
 
 #[test]
-fn only_the_parser_sees_pest_and_the_plan_sees_no_source_positions() {
+fn only_the_parser_and_the_formatter_see_pest_and_the_plan_sees_no_source_positions() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../dsl/src");
     let mut checked = 0;
     let mut stack = vec![root];
@@ -64,7 +64,11 @@ fn only_the_parser_sees_pest_and_the_plan_sees_no_source_positions() {
             let text = std::fs::read_to_string(&path).unwrap();
             let code: String = text.lines().filter(|line| !line.trim_start().starts_with("//")).collect();
             let name = path.file_name().unwrap().to_string_lossy().to_string();
-            if name != "parse.rs" && path.extension().is_some_and(|extension| extension == "rs") {
+            // The formatter lays out the parser's concrete tree, comments and parentheses kept,
+            // which the syntax tree does not hold.
+            if !["parse.rs", "format.rs"].contains(&name.as_str())
+                && path.extension().is_some_and(|extension| extension == "rs")
+            {
                 assert!(!code.contains("pest::") && !code.contains("pest_derive"), "{} uses pest", path.display());
             }
             if name == "plan.rs" {

@@ -29,14 +29,7 @@ pub fn run(arguments: &RobotArguments) -> Result<ExitCode, String> {
         .actions
         .iter()
         .map(|action| {
-            let motion = match (action.forward_in, action.turn_deg) {
-                (forward, turn) if forward > 0.0 && turn != 0.0 => {
-                    format!("{} in forward, then turn {} deg", number(forward), number(turn))
-                }
-                (forward, _) if forward > 0.0 => format!("straight ahead {} in", number(forward)),
-                (_, turn) if turn > 0.0 => format!("turn left {} deg in place", number(turn)),
-                (_, turn) => format!("turn right {} deg in place", number(-turn)),
-            };
+            let motion = action.motion();
             let note = if action.name == profile.forward_action { " (the language's `forward`)" } else { "" };
             (format!("`{}`", action.name), format!("{motion}{note}"))
         })

@@ -10,7 +10,7 @@
 mod behaviors;
 mod expressions;
 mod names;
-pub(crate) mod settings;
+pub mod settings;
 mod wiring;
 
 use crate::ast;

@@ -38,6 +38,70 @@ const LEARNER_FIELDS: &[(&str, ReadField)] = &[
     ("percolate", |reader, value| reader.percolate(value).map(LearnerSetting::Percolate)),
 ];
 
+/// What a learner field means, the values it takes and its default: what editors show on
+/// hover and offer as completions. A test checks it lists exactly the fields read above, and
+/// that writing each default changes no plan.
+#[derive(Debug, Clone, Copy)]
+pub struct LearnerFieldDoc {
+    pub name: &'static str,
+    pub meaning: &'static str,
+    /// Values to offer, written as in a file.
+    pub values: &'static [&'static str],
+    pub default: &'static str,
+}
+
+pub const LEARNER_FIELD_DOCS: &[LearnerFieldDoc] = &[
+    LearnerFieldDoc {
+        name: "method",
+        meaning: "how the behavior learns: one-step Q-learning, or [MC91]'s statistical clustering",
+        values: &["q", "clustering(epsilon = 0.01, delta = 0.5, rho = 0.5)"],
+        default: "q",
+    },
+    LearnerFieldDoc { name: "beta", meaning: "the learning rate, in (0, 1]", values: &["0.5"], default: "0.5" },
+    LearnerFieldDoc {
+        name: "gamma",
+        meaning: "the discount of later rewards, in (0, 1]",
+        values: &["0.9"],
+        default: "0.9",
+    },
+    LearnerFieldDoc {
+        name: "explore",
+        meaning: "the chance of a uniformly random action instead of the greedy one, in [0, 1]",
+        values: &["0.0", "0.1"],
+        default: "0.0",
+    },
+    LearnerFieldDoc {
+        name: "generalize",
+        meaning: "which similar states an update also reaches (not with clustering)",
+        values: &["none", "hamming(1)", "weighted_hamming(radius = 2, bump = 5, stuck = 5, near = 2, other = 1)"],
+        default: "none",
+    },
+    LearnerFieldDoc {
+        name: "backup",
+        meaning: "the depth of reward percolation to earlier moves, 0 to 64 (0: off)",
+        values: &["0", "5"],
+        default: "0",
+    },
+    LearnerFieldDoc {
+        name: "table",
+        meaning: "how Q tables are stored: the same numbers either way",
+        values: &["dense", "sparse"],
+        default: "dense",
+    },
+    LearnerFieldDoc {
+        name: "spread",
+        meaning: "which similar states a generalised update reaches: those already written, or all",
+        values: &["existing", "all"],
+        default: "existing",
+    },
+    LearnerFieldDoc {
+        name: "percolate",
+        meaning: "whose earlier moves percolation reaches: the behavior's own, or across behaviors",
+        values: &["own", "across"],
+        default: "own",
+    },
+];
+
 impl LearnerSetting {
     fn apply(&self, settings: &mut LearnerSettings) {
         match self {
@@ -473,5 +537,37 @@ fn value_head(value: &Value) -> (String, Span) {
         Value::Number { text, span, .. } => (text.clone(), *span),
         Value::Word(name) => (name.text.clone(), name.span),
         Value::Call { function, .. } => (function.text.clone(), function.span),
+    }
+}
+
+#[cfg(test)]
+mod documentation_tests {
+    use super::{LEARNER_FIELDS, LEARNER_FIELD_DOCS};
+
+    #[test]
+    fn every_learner_field_is_documented_and_its_default_changes_no_plan() {
+        let documented: Vec<&str> = LEARNER_FIELD_DOCS.iter().map(|field| field.name).collect();
+        let read: Vec<&str> = LEARNER_FIELDS.iter().map(|(name, _)| *name).collect();
+        assert_eq!(documented, read);
+        let text = |learner: &str| {
+            format!(
+                "architecture a {{ robot obelix {learner} behavior w {{ applicable always \
+                 reward {{ +1 if forward 0 otherwise }} }} subsumption {{ w }} }}"
+            )
+        };
+        let plan = |text: &str| crate::compile_str("a.arch", text).expect("it compiles").plan_text();
+        let without = plan(&text(""));
+        for field in LEARNER_FIELD_DOCS {
+            let with = plan(&text(&format!("learner {{ {} = {} }}", field.name, field.default)));
+            assert_eq!(with, without, "`{} = {}` is not the default", field.name, field.default);
+            for value in field.values {
+                let written = text(&format!("learner {{ {} = {value} }}", field.name));
+                assert!(
+                    crate::compile_str("a.arch", &written).is_ok(),
+                    "`{} = {value}` is offered but refused",
+                    field.name
+                );
+            }
+        }
     }
 }
