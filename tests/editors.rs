@@ -18,6 +18,11 @@ fn the_textmate_grammar_highlights_every_keyword_of_the_language() {
     assert_eq!(read("editors/vscode/syntaxes/subsume.tmLanguage.json"), grammar_text, "the VS Code copy differs");
     let package: serde_json::Value = serde_json::from_str(&read("editors/vscode/package.json")).unwrap();
     assert_eq!(package["contributes"]["grammars"][0]["scopeName"], "source.subsume");
+    // The extension starts the language server this binary serves.
+    let main = package["main"].as_str().expect("the extension has an entry point");
+    let extension = read(&format!("editors/vscode/{}", main.trim_start_matches("./")));
+    assert!(extension.contains(r#"args: ["lsp"]"#), "the extension starts `subsume lsp`");
+    assert_eq!(package["activationEvents"], serde_json::json!(["onLanguage:subsume"]));
     serde_json::from_str::<serde_json::Value>(&read("editors/vscode/language-configuration.json")).unwrap();
     // Every quoted word of the parser's grammar is a keyword some pattern names.
     let pest = read("dsl/src/grammar.pest");
