@@ -408,6 +408,17 @@ architecture messy {
 }
 ";
     assert_eq!(std::fs::read_to_string(&path).unwrap(), expected);
+    #[cfg(unix)]
+    {
+        // A link is formatted through to its file, and stays a link.
+        let linked = directory.join("linked.arch");
+        std::fs::write(&path, messy).unwrap();
+        std::os::unix::fs::symlink(&path, &linked).unwrap();
+        assert!(subsume(&["fmt", path_str(&linked)]).status.success());
+        assert!(std::fs::symlink_metadata(&linked).unwrap().file_type().is_symlink());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), expected);
+        std::fs::remove_file(&linked).unwrap();
+    }
     let again = subsume(&["fmt", "--check", path_str(&path)]);
     assert!(again.status.success() && text(&again).contains("0 of 1 file would be reformatted"), "{}", text(&again));
 

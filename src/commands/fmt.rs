@@ -90,8 +90,15 @@ fn format_file(path: &Path, check: bool) -> Result<Outcome, String> {
         let before = String::from_utf8_lossy(&bytes);
         print_stdout(&unified_diff(&before, &formatted, &name))?;
     } else {
-        // Formatting keeps every comment and the plan, so rewriting the file loses nothing.
-        write_file(path, formatted.as_bytes(), true)?;
+        // Formatting keeps every comment and the plan, so rewriting the file loses nothing. A
+        // link is written through to its target, and the file keeps its permissions.
+        let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        let permissions = std::fs::metadata(&target).map(|metadata| metadata.permissions()).ok();
+        write_file(&target, formatted.as_bytes(), true)?;
+        if let Some(permissions) = permissions {
+            std::fs::set_permissions(&target, permissions)
+                .map_err(|error| format!("cannot keep the permissions of {}: {error}", target.display()))?;
+        }
     }
     Ok(Outcome::Changed)
 }

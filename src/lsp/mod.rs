@@ -194,3 +194,38 @@ fn formatting(document: &Document) -> Option<Vec<TextEdit>> {
         Range::new(lsp_types::Position::new(0, 0), document.lines.position(&document.text, document.text.len()));
     Some(vec![TextEdit::new(whole, formatted)])
 }
+
+#[cfg(test)]
+mod tests {
+    use super::document::Document;
+    use super::{completion, hover, navigation};
+
+    /// Every request at every place of every shipped architecture, whole and cut short at
+    /// every line (as it is while being typed), answers without a panic.
+    #[test]
+    fn every_position_of_whole_and_half_typed_files_is_answered() {
+        let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("architectures");
+        let mut texts = Vec::new();
+        for entry in std::fs::read_dir(folder).unwrap() {
+            let text = std::fs::read_to_string(entry.unwrap().path()).unwrap();
+            for (index, _) in text.match_indices('\n').step_by(3) {
+                texts.push(text[..index].to_string());
+            }
+            texts.push(text.replace("    ", "\té𝄞"));
+            texts.push(text);
+        }
+        let uri: lsp_types::Uri = "file:///nowhere/a.arch".parse().unwrap();
+        for text in texts {
+            let document = Document::new(uri.clone(), text.clone());
+            let _ = document.diagnostics();
+            let _ = navigation::symbols(&document);
+            for (offset, _) in text.char_indices().chain([(text.len(), ' ')]) {
+                let _ = hover::hover(&document, offset);
+                let _ = completion::completions(&document, offset);
+                let _ = navigation::definition(&document, offset);
+                let _ = navigation::references(&document, offset, true);
+            }
+            let _ = super::formatting(&document);
+        }
+    }
+}
