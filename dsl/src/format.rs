@@ -197,7 +197,9 @@ impl<'t> Layout<'t> {
         let mut end = pair.as_span().end();
         loop {
             end = pair.as_span().start() + self.text[pair.as_span().start()..end].trim_end().len();
-            match self.comments.iter().rev().find(|comment| comment.start < end) {
+            // The comments are in file order: the last one before `end` is found by bisection.
+            let before = self.comments.partition_point(|comment| comment.start < end);
+            match before.checked_sub(1).map(|index| self.comments[index]) {
                 Some(comment) if comment.end >= end && comment.start > pair.as_span().start() => end = comment.start,
                 _ => return end,
             }
@@ -206,7 +208,10 @@ impl<'t> Layout<'t> {
 
     /// Whether a comment starts inside `start..end`.
     fn has_comment_inside(&self, start: usize, end: usize) -> bool {
-        self.comments[self.next_comment..].iter().any(|comment| comment.start > start && comment.start < end)
+        self.comments[self.next_comment..]
+            .iter()
+            .take_while(|comment| comment.start < end)
+            .any(|comment| comment.start > start)
     }
 
     /// Places one line: the comments before it, a blank line if the source had one, the line,

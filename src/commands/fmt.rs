@@ -123,9 +123,14 @@ fn format_standard_input(check: bool) -> Result<ExitCode, String> {
     }
 }
 
-/// A unified diff of a file before and after formatting, as `diff -u` prints it.
+/// A unified diff of a file before and after formatting, as `diff -u` prints it. A minimal
+/// diff takes time quadratic in the changes; past two seconds (a file of tens of thousands of
+/// changed lines) a correct but longer diff is printed instead. Only the diff's shape can
+/// change; the exit status never does.
 fn unified_diff(before: &str, after: &str, name: &str) -> String {
-    similar::TextDiff::from_lines(before, after)
+    similar::TextDiff::configure()
+        .timeout(std::time::Duration::from_secs(2))
+        .diff_lines(before, after)
         .unified_diff()
         .context_radius(2)
         .header(name, &format!("{name} (formatted)"))
