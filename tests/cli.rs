@@ -366,6 +366,20 @@ fn the_language_reference_example_compiles() {
     let checked = subsume_dsl::compile_str("example.arch", block).unwrap_or_else(|failed| panic!("{failed}"));
     assert_eq!(checked.plan.architecture, "box_pusher");
     assert!(checked.warnings.is_empty(), "{:?}", checked.warnings);
+    assert_eq!(
+        subsume_dsl::format::format_text(block.trim_start()).unwrap(),
+        block.trim_start(),
+        "the example is formatted"
+    );
+    // "`subsume new NAME` writes this file": the template, named box_pusher, is the example.
+    let directory = scratch("reference-example", true);
+    let written = directory.join("box_pusher.arch");
+    assert!(subsume(&["new", "box_pusher", "-o", path_str(&written)]).status.success());
+    let template = std::fs::read_to_string(&written).unwrap();
+    let code = |text: &str| -> Vec<String> {
+        text.lines().filter(|line| !line.trim_start().starts_with('#')).map(str::to_string).collect()
+    };
+    assert_eq!(code(&template), code(block.trim_start()), "the reference example is `subsume new`'s template");
 }
 
 /// `subsume fmt` rewrites files in place (comments kept), `--check` shows a diff and fails,
