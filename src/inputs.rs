@@ -88,21 +88,32 @@ pub fn architecture_of_file(path: &Path) -> Result<(Plan, RobotProfile), String>
 /// Prints the problems of an experiment's setup (override diagnostics rendered like the
 /// language's) and returns one error that says nothing was run.
 pub fn setup_error(problems: &[SetupProblem]) -> String {
+    let (shown, message) = setup_problems_text(problems, stderr_colour());
+    crate::output::print_stderr(&shown);
+    message
+}
+
+/// The problems of an experiment's setup as the command line shows them: the rendered
+/// diagnostics and world problems, and the one-line error that says nothing was run.
+pub fn setup_problems_text(problems: &[SetupProblem], colour: Colour) -> (String, String) {
+    let mut shown = String::new();
     let mut messages = Vec::new();
     for problem in problems {
         match problem {
             SetupProblem::Override { source, diagnostics, .. } => {
-                print_diagnostics_of(source, diagnostics);
+                for diagnostic in diagnostics {
+                    shown.push_str(&format!("{}\n\n", render(diagnostic, source, colour)));
+                }
                 messages.push(format!("--set {} is not valid", source.text));
             }
             SetupProblem::World(problems) => {
-                crate::say!("{}\n", problems.render(stderr_colour()));
+                shown.push_str(&format!("{}\n\n", problems.render(colour)));
                 messages.push(format!("world {} is not valid", problems.source.name));
             }
             other => messages.push(other.to_string()),
         }
     }
-    format!("{}; nothing was run", messages.join("\nerror: "))
+    (shown, format!("{}; nothing was run", messages.join("\nerror: ")))
 }
 
 /// Prints the warnings an experiment's setup drew (its run goes ahead).

@@ -12,7 +12,7 @@ pub struct CompletionsArguments {
 }
 
 pub fn run(arguments: &CompletionsArguments) -> Result<ExitCode, String> {
-    let mut command = crate::Cli::command();
+    let mut command = crate::cli::Cli::command();
     let mut script = Vec::new();
     clap_complete::generate(arguments.shell, &mut command, "subsume", &mut script);
     crate::output::print_stdout(&String::from_utf8_lossy(&script))?;
@@ -21,7 +21,7 @@ pub fn run(arguments: &CompletionsArguments) -> Result<ExitCode, String> {
 
 pub fn man() -> Result<ExitCode, String> {
     let mut page = Vec::new();
-    clap_mangen::Man::new(crate::Cli::command())
+    clap_mangen::Man::new(crate::cli::Cli::command())
         .render(&mut page)
         .map_err(|error| format!("cannot render the man page: {error}"))?;
     crate::output::print_stdout(&String::from_utf8_lossy(&page))?;

@@ -51,6 +51,10 @@ pub struct StudyOptions {
     /// Treat each study's comparisons as one family under Holm's correction.
     #[arg(long)]
     pub holm: bool,
+    /// Ctrl-C stops the study and keeps its finished seeds. A program that embeds subsume (the
+    /// Python package) keeps its own Ctrl-C handling instead: one handler is all a process has.
+    #[arg(skip = true)]
+    pub catch_interrupts: bool,
 }
 
 /// What the report keeps besides its tables: PNG copies, and which seeds it replays.
@@ -181,8 +185,10 @@ pub fn run_studies(
     }
     let interrupted = Arc::new(AtomicBool::new(false));
     let flag = interrupted.clone();
-    // A second handler cannot be installed in one process; a failure here only loses Ctrl-C handling.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    if options.catch_interrupts {
+        // A second handler cannot be installed in one process; a failure here only loses Ctrl-C handling.
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
     let execution = Execution { jobs: options.jobs, quiet: options.quiet, journal: Some(journal.clone()) };
     let finished = run_jobs(&studies, &jobs, &execution, &interrupted)?;
     done.extend(finished);

@@ -19,13 +19,19 @@ fn tree_of(svg: &str) -> Result<resvg::usvg::Tree, String> {
 
 /// The picture as PNG at `dpi` pixels per inch of its own size (96 keeps its pixel size).
 pub fn png_from_svg(svg: &str, dpi: f32) -> Result<Vec<u8>, String> {
+    let pixmap =
+        rgba_from_svg(svg, dpi / SVG_DPI).map_err(|error| error.replace("draw it smaller", "lower --png-dpi"))?;
+    pixmap.encode_png().map_err(|error| format!("cannot encode PNG: {error}"))
+}
+
+/// The picture as RGBA pixels at `scale` times its own size.
+pub fn rgba_from_svg(svg: &str, scale: f32) -> Result<resvg::tiny_skia::Pixmap, String> {
     let tree = tree_of(svg)?;
-    let scale = dpi / SVG_DPI;
     let size = tree.size().to_int_size().scale_by(scale).ok_or_else(|| "the picture has no area".to_string())?;
     let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height())
-        .ok_or_else(|| format!("the picture would be {} x {} pixels; lower --png-dpi", size.width(), size.height()))?;
+        .ok_or_else(|| format!("the picture would be {} x {} pixels; draw it smaller", size.width(), size.height()))?;
     resvg::render(&tree, resvg::tiny_skia::Transform::from_scale(scale, scale), &mut pixmap.as_mut());
-    pixmap.encode_png().map_err(|error| format!("cannot encode PNG: {error}"))
+    Ok(pixmap)
 }
 
 /// The picture as a one-page PDF of its own size, text as text.

@@ -7,6 +7,7 @@ use crate::learn::codec::StateCodec;
 use crate::learn::learner::{Learner, Transition};
 use crate::run::arbitration::Arbiter;
 use crate::run::predicate::{Compiled, Moment3};
+use crate::run::reward::RewardRules;
 use rand::Rng;
 use subsume_dsl::plan::{Control, Percolate, Plan};
 
@@ -69,7 +70,7 @@ impl RobotMoves {
 struct Behavior {
     name: String,
     /// Reward cases, first match wins; the last always holds.
-    reward: Vec<(f32, Compiled)>,
+    reward: RewardRules,
     /// The smallest and largest reward a case can give, for the performance rating.
     reward_range: Option<(f32, f32)>,
     stall_limit: Option<u32>,
@@ -102,13 +103,8 @@ impl Agent {
             .behaviors
             .iter()
             .map(|behavior| {
-                let reward: Vec<(f32, Compiled)> =
-                    behavior.reward.iter().map(|case| (case.reward as f32, Compiled::from_plan(&case.when))).collect();
-                let reward_range = (!reward.is_empty()).then(|| {
-                    reward.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(low, high), (value, _)| {
-                        (low.min(*value), high.max(*value))
-                    })
-                });
+                let reward = RewardRules::of(behavior);
+                let reward_range = reward.range();
                 let controller = match &behavior.control {
                     Control::Learned(settings) => {
                         Controller::Learned(Box::new(Learner::new(settings, &codec, actions)))
@@ -190,7 +186,7 @@ impl Agent {
             self.recent.push(latest);
             return None;
         };
-        let reward = self.behaviors[behavior].reward.iter().find(|(_, when)| when.holds(next)).map(|(value, _)| *value);
+        let reward = self.behaviors[behavior].reward.reward(next);
         let mut across = None;
         if let (Controller::Learned(learner), Some(reward)) = (&mut self.behaviors[behavior].controller, reward) {
             let transition = Transition { state: next.before, action: decision.action, reward, next: next.now };

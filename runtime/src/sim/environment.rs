@@ -27,7 +27,7 @@ impl Environment {
 
     /// Starts trial `trial` (counted from 0) of a run with `seed`, drawing its start exactly as
     /// the protocol does.
-    pub(crate) fn reset_trial(&mut self, seed: u64, trial: u32) -> Percept {
+    pub fn reset_trial(&mut self, seed: u64, trial: u32) -> Percept {
         let state = reset(&self.world, &self.body, &mut trial_start_rng(seed, trial), self.state.take());
         let percept = state.percept;
         self.state = Some(state);
