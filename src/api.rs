@@ -154,6 +154,10 @@ pub fn state_svg(world: &World, body: &RobotBody, state: &SimState, title: &str)
 /// An SVG drawing as RGB pixels (`width * height * 3` bytes, rows top to bottom), at `scale`
 /// times its own size.
 pub fn svg_rgb(svg: &str, scale: f32) -> Result<(Vec<u8>, u32, u32), String> {
+    // Bounded so that no scale asks for more memory than a picture needs (16 x a 900-pixel map).
+    if !(scale > 0.0 && scale <= 16.0) {
+        return Err(format!("the picture's scale is above 0 and at most 16, not {scale}"));
+    }
     let rgba = crate::pictures::raster::rgba_from_svg(svg, scale)?;
     let (width, height) = (rgba.width(), rgba.height());
     let rgb = rgba.data().chunks_exact(4).flat_map(|pixel| [pixel[0], pixel[1], pixel[2]]).collect();

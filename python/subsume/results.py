@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Any, Dict, List, Optional, Sequence, Union
 
 from . import _subsume
+from .compiler import compile as _compile
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -157,6 +158,11 @@ def ab(
     table); ``arguments`` passes any other flag of the command (``["--holm", "--iqm"]``)."""
     if len(architectures) < 2:
         raise ValueError("ab compares two or more architectures")
+    for architecture in architectures:
+        # Checked here so that the error carries the diagnostics, as `subsume ab` shows them.
+        compiled = _compile(architecture)
+        if not compiled.ok:
+            raise _subsume.SubsumeError(f"{compiled.rendered}error: {os.fspath(architecture)} has errors; nothing was run")
     line = [os.fspath(architecture) for architecture in architectures]
     worlds = [world] if isinstance(world, (str, os.PathLike)) else list(world)
     for each in worlds:

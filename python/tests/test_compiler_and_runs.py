@@ -75,5 +75,7 @@ def test_errors_carry_the_command_lines_messages():
         subsume.run(BROKEN, "original")
     with pytest.raises(subsume.SubsumeError, match="unknown"):
         subsume.run("obelix3", "original", sets=["learner.alpha=1"])
-    with pytest.raises(subsume.SubsumeError):
+    with pytest.raises(subsume.SubsumeError, match="nothing-here"):
         subsume.ab("obelix3", "nothing-here", world="sparse", seeds=2)
+    with pytest.raises(subsume.SubsumeError, match="(?s)error\\[E0105\\].*has errors; nothing was run"):
+        subsume.ab("obelix3", BROKEN, world="sparse", seeds=2)

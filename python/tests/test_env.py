@@ -135,9 +135,17 @@ def test_bad_arguments_raise_the_command_lines_errors():
     with pytest.raises(subsume.SubsumeError, match="world.contact.model"):
         subsume.ObelixEnv(sets=["world.contact.model=glued"])
     env = subsume.ObelixEnv()
+    with pytest.raises(subsume.SubsumeError, match="reset"):
+        env.step(0)
     env.reset(seed=1)
     with pytest.raises(subsume.SubsumeError, match="out of range"):
         env.step(7)
+    huge = subsume.ObelixEnv(render_mode="rgb_array", render_scale=1e6)
+    huge.reset(seed=1)
+    with pytest.raises(subsume.SubsumeError, match="at most 16"):
+        huge.render()
+    with pytest.raises(subsume.SubsumeError, match="steps"):
+        subsume.ObelixEnv(max_steps=0)
 
 
 def test_the_readmes_example_trains_a_q_learner(capsys):
