@@ -153,17 +153,20 @@ impl StateCodec {
             BitClass::Near => weights[2],
             BitClass::Other => weights[3],
         };
+        // The distance depends only on which bits differ: the masks within the radius are found
+        // once, and each code's neighbours are the code with one of them flipped, in increasing
+        // order as a scan of every code would list them.
+        let near_masks: Vec<u32> = (1..count)
+            .filter(|mask| {
+                let distance: u32 = (0..self.reduced.len()).filter(|bit| mask & (1 << bit) != 0).map(weight).sum();
+                distance <= radius
+            })
+            .collect();
         (0..count)
             .map(|code| {
-                (0..count)
-                    .filter(|other| *other != code)
-                    .filter(|other| {
-                        let differing = code ^ other;
-                        let distance: u32 =
-                            (0..self.reduced.len()).filter(|bit| differing & (1 << bit) != 0).map(weight).sum();
-                        distance <= radius
-                    })
-                    .collect()
+                let mut neighbours: Vec<u32> = near_masks.iter().map(|mask| code ^ mask).collect();
+                neighbours.sort_unstable();
+                neighbours
             })
             .collect()
     }
@@ -209,6 +212,35 @@ mod tests {
         general.sort_unstable();
         neighbours.sort_unstable();
         assert_eq!(general, neighbours);
+    }
+
+    #[test]
+    fn weighted_neighbours_are_those_a_scan_of_every_pair_finds() {
+        let (codec, _) = codec();
+        let weights = [5, 5, 2, 1];
+        for radius in [0, 1, 2, 3, 5] {
+            let found = codec.weighted_neighbours(radius, weights);
+            let count = 1u32 << codec.reduced_bit_count();
+            for code in 0..count {
+                let scanned: Vec<u32> = (0..count)
+                    .filter(|other| *other != code)
+                    .filter(|other| {
+                        let differing = code ^ other;
+                        let distance: u32 = (0..codec.reduced_bit_count())
+                            .filter(|bit| differing & (1 << bit) != 0)
+                            .map(|bit| match codec.reduced[bit].1 {
+                                BitClass::Bump => weights[0],
+                                BitClass::Stuck => weights[1],
+                                BitClass::Near => weights[2],
+                                BitClass::Other => weights[3],
+                            })
+                            .sum();
+                        distance <= radius
+                    })
+                    .collect();
+                assert_eq!(found[code as usize], scanned, "code {code} radius {radius}");
+            }
+        }
     }
 
     #[test]
