@@ -17,28 +17,68 @@ pub struct StateCodec {
     /// Each unit's bin bits to its digit (0 none, 1 + bin), `u8::MAX` when more than one bin is
     /// on: a table lookup instead of counting bits, since this runs many times per step.
     digit_of_reading: Vec<u8>,
+    /// The dense key is summed over chunks of whole units (four units of two bins: 8 bits): per
+    /// chunk, a table from its bits to its share of the key, `u32::MAX` where a unit has more
+    /// than one bin on. Two lookups instead of eight digit lookups and multiplications.
+    key_chunks: Vec<KeyChunk>,
     /// The 9-bit reduction of [MC91]: per reduced bit, the raw mask it ORs and its class.
     reduced: Vec<(u32, BitClass)>,
+}
+
+/// One chunk of units of the dense key: its bits start at `shift`, `mask` wide.
+#[derive(Debug, Clone, PartialEq)]
+struct KeyChunk {
+    shift: u32,
+    mask: u32,
+    share: Vec<u32>,
+}
+
+/// The key share of a chunk's readings, from the digit of each unit and its weight.
+fn key_chunks(units: usize, bins: usize, unit_weight: &[u32], digit_of_reading: &[u8]) -> Vec<KeyChunk> {
+    let per_chunk = (8 / bins.max(1)).max(1);
+    (0..units)
+        .step_by(per_chunk)
+        .map(|first| {
+            let count = per_chunk.min(units - first);
+            let width = count * bins;
+            let share = (0..1u32 << width)
+                .map(|bits| {
+                    (0..count)
+                        .try_fold(0u32, |sum, offset| {
+                            match digit_of_reading[((bits >> (offset * bins)) & ((1 << bins) - 1)) as usize] {
+                                u8::MAX => None,
+                                digit => Some(sum + u32::from(digit) * unit_weight[first + offset]),
+                            }
+                        })
+                        .unwrap_or(u32::MAX)
+                })
+                .collect();
+            KeyChunk { shift: (first * bins) as u32, mask: (1 << width) - 1, share }
+        })
+        .collect()
 }
 
 impl StateCodec {
     pub fn from_profile(profile: &RobotProfile) -> StateCodec {
         let (units, bins) = (profile.sonar.units.len(), profile.sonar.bins.len());
         let radix = (bins + 1) as u32;
+        let unit_weight: Vec<u32> = (0..units).map(|unit| radix.pow(unit as u32) * 4).collect();
+        let digit_of_reading: Vec<u8> = (0..1u32 << bins)
+            .map(|reading| match reading.count_ones() {
+                0 => 0,
+                1 => reading.trailing_zeros() as u8 + 1,
+                _ => u8::MAX,
+            })
+            .collect();
         StateCodec {
+            key_chunks: key_chunks(units, bins, &unit_weight, &digit_of_reading),
             state_bits: profile.state_bit_count(),
             units,
             bins,
-            unit_weight: (0..units).map(|unit| radix.pow(unit as u32) * 4).collect(),
+            unit_weight,
             flag_shift: units * bins,
             dense_states: profile.dense_state_count(),
-            digit_of_reading: (0..1u32 << bins)
-                .map(|reading| match reading.count_ones() {
-                    0 => 0,
-                    1 => reading.trailing_zeros() as u8 + 1,
-                    _ => u8::MAX,
-                })
-                .collect(),
+            digit_of_reading,
             reduced: profile
                 .reduced_bits
                 .iter()
@@ -69,8 +109,11 @@ impl StateCodec {
             return None;
         }
         let mut key = (state >> self.flag_shift) & 0b11;
-        for unit in 0..self.units {
-            key += self.digit(state, unit)? * self.unit_weight[unit];
+        for chunk in &self.key_chunks {
+            match chunk.share[((state >> chunk.shift) & chunk.mask) as usize] {
+                u32::MAX => return None,
+                share => key += share,
+            }
         }
         Some(key)
     }
@@ -180,6 +223,19 @@ mod tests {
     fn codec() -> (StateCodec, RobotProfile) {
         let profile = ProfileLibrary::default().find("obelix").unwrap().unwrap();
         (StateCodec::from_profile(&profile), profile)
+    }
+
+    #[test]
+    fn dense_keys_by_chunk_are_the_sum_of_every_units_digit() {
+        let (codec, _) = codec();
+        for state in 0..1u32 << codec.state_bits {
+            let digits: Option<u32> = (0..codec.units)
+                .map(|unit| codec.digit(state, unit).map(|digit| digit * codec.unit_weight[unit]))
+                .sum();
+            let expected = digits.map(|sum| sum + ((state >> codec.flag_shift) & 0b11));
+            assert_eq!(codec.dense_key(state), expected, "state {state:#x}");
+        }
+        assert_eq!(codec.dense_key(1 << codec.state_bits), None);
     }
 
     #[test]
