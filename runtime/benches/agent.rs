@@ -108,4 +108,22 @@ fn main() {
             }
         }
     }
+    // [MC91]'s clustering learner, on fewer moves: it is far slower per step than a table.
+    let steps = STEPS / 10;
+    for name in ["obelix3_clustering", "monolithic_clustering"] {
+        let (half, full) =
+            (experiment(name, "original", "dense", steps / 2), experiment(name, "original", "dense", steps));
+        let kernel = floor_kernel::floor_kernel_rate(STEPS as usize);
+        let (rate, allocations) = agent_rate(&half, &full);
+        println!(
+            "{:<10} {:<10} {:<7} {:>12.0} {:>12.0} {:>6.2}x {:>12.4}",
+            name.trim_end_matches("_clustering"),
+            "original",
+            "clusters",
+            rate,
+            kernel,
+            rate / kernel,
+            allocations
+        );
+    }
 }

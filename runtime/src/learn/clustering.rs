@@ -2,19 +2,37 @@
 //! statistics and values are alike, instead of by a fixed neighbourhood.
 
 use crate::learn::table::{Row, MAX_ACTIONS};
+use std::cell::Cell;
 
 /// [MC91]'s statistical clustering: per action, clusters of states, each a vector of bit
 /// probabilities with a Q value. Probabilities stay within `[FLOOR, 1 - FLOOR]` so that no
 /// cluster gives any state probability zero.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub(crate) struct Clustering {
     bits: usize,
     epsilon: f32,
     delta: f32,
     rho: f32,
-    pub(crate) clusters: Vec<Vec<Cluster>>,
+    /// Per action its clusters; changed only through methods, which keep `latest` true.
+    clusters: Vec<Vec<Cluster>>,
     /// Clusters ever made, merged or not.
     pub(crate) created: usize,
+    /// The latest row of values computed: its state, the row, and which actions' values are
+    /// still those of their clusters. A step computes the row of the state it moved to (for the
+    /// update's target) and, after learning changed one action's clusters, the same state's
+    /// row again (to choose the next action): only the changed action is computed again. The
+    /// same arithmetic in the same order, so the values are identical.
+    latest: Cell<Option<(u32, Row, u8)>>,
+    /// Scratch space for one update's memberships, kept so that an update allocates nothing.
+    memberships: Vec<f32>,
+}
+
+impl PartialEq for Clustering {
+    /// The learned state only; the cache of the latest row is not part of it.
+    fn eq(&self, other: &Clustering) -> bool {
+        (self.bits, self.epsilon, self.delta, self.rho, &self.clusters, self.created)
+            == (other.bits, other.epsilon, other.delta, other.rho, &other.clusters, other.created)
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -22,6 +40,34 @@ pub(crate) struct Cluster {
     pub(crate) probabilities: Vec<f32>,
     pub(crate) value: f32,
     pub(crate) count: f32,
+    /// For each setting of the first `PREFIX_BITS` bits, the product of their factors taken in
+    /// bit order from 1.0: the first steps of `membership`'s product, looked up instead of
+    /// multiplied. The same arithmetic in the same order, so memberships are identical. Kept
+    /// true by `refresh` after every change of `probabilities`.
+    prefix: Vec<f32>,
+}
+
+/// How many leading bits `Cluster::prefix` covers (256 entries).
+const PREFIX_BITS: usize = 8;
+
+impl Cluster {
+    pub(crate) fn new(probabilities: Vec<f32>, value: f32, count: f32) -> Cluster {
+        let mut cluster = Cluster { probabilities, value, count, prefix: Vec::new() };
+        cluster.refresh();
+        cluster
+    }
+
+    /// Recomputes the prefix products from the probabilities.
+    fn refresh(&mut self) {
+        let bits = self.probabilities.len().min(PREFIX_BITS);
+        self.prefix.clear();
+        self.prefix.extend((0..1u32 << bits).map(|setting| {
+            (0..bits).fold(1.0f32, |product, bit| {
+                let p = self.probabilities[bit];
+                product * if setting & (1 << bit) != 0 { p } else { 1.0 - p }
+            })
+        }));
+    }
 }
 
 /// chosen: bit probabilities never reach 0 or 1, so a single unusual bit lowers a state's
@@ -34,14 +80,34 @@ pub(crate) const MAX_CLUSTERS: usize = 256;
 
 impl Clustering {
     pub fn new(bits: usize, actions: usize, epsilon: f32, delta: f32, rho: f32) -> Clustering {
-        Clustering { bits, epsilon, delta, rho, clusters: vec![Vec::new(); actions], created: 0 }
+        Clustering {
+            bits,
+            epsilon,
+            delta,
+            rho,
+            clusters: vec![Vec::new(); actions],
+            created: 0,
+            latest: Cell::new(None),
+            memberships: Vec::new(),
+        }
+    }
+
+    pub(crate) fn clusters(&self) -> &[Vec<Cluster>] {
+        &self.clusters
+    }
+
+    /// Replaces an action's clusters, as loaded from a table file.
+    pub(crate) fn set_clusters(&mut self, action: usize, clusters: Vec<Cluster>) {
+        self.forget_latest(action);
+        self.clusters[action] = clusters;
     }
 
     /// P(state in cluster): the product of p or 1 - p over the bits.
     pub(crate) fn membership(&self, cluster: &Cluster, state: u32) -> f32 {
-        (0..self.bits).fold(1.0, |product, bit| {
-            let p = cluster.probabilities[bit];
-            product * if state & (1 << bit) != 0 { p } else { 1.0 - p }
+        let first = self.bits.min(PREFIX_BITS);
+        let start = cluster.prefix[(state & ((1 << first) - 1)) as usize];
+        cluster.probabilities[first..].iter().enumerate().fold(start, |product, (offset, &p)| {
+            product * if state & (1 << (first + offset)) != 0 { p } else { 1.0 - p }
         })
     }
 
@@ -61,11 +127,25 @@ impl Clustering {
     }
 
     pub(crate) fn values(&self, state: u32) -> Row {
-        let mut row = [0.0; MAX_ACTIONS];
+        let (mut row, mut fresh) = match self.latest.get() {
+            Some((latest, row, fresh)) if latest == state => (row, fresh),
+            _ => ([0.0; MAX_ACTIONS], 0),
+        };
         for (action, slot) in row.iter_mut().enumerate().take(self.clusters.len()) {
-            *slot = self.value(state, action);
+            if fresh & (1 << action) == 0 {
+                *slot = self.value(state, action);
+                fresh |= 1 << action;
+            }
         }
+        self.latest.set(Some((state, row, fresh)));
         row
+    }
+
+    /// The clusters of `action` changed: its value in the latest row must be computed again.
+    fn forget_latest(&self, action: usize) {
+        if let Some((state, row, fresh)) = self.latest.get() {
+            self.latest.set(Some((state, row, fresh & !(1 << action))));
+        }
     }
 
     /// One update towards `target` for (state, action): the state's new estimate joins the most
@@ -73,23 +153,31 @@ impl Clustering {
     /// new cluster; the changed cluster then absorbs any cluster within rho whose value is
     /// within delta.
     pub(crate) fn learn(&mut self, state: u32, action: usize, target: f32, beta: f32) {
-        let estimate = self.value(state, action);
+        self.forget_latest(action);
+        // Each cluster's membership once, for the estimate (summed in the order `value` sums)
+        // and for the match.
+        let mut memberships = std::mem::take(&mut self.memberships);
+        memberships.clear();
+        let (mut weighted, mut total) = (0.0f32, 0.0f32);
+        for cluster in &self.clusters[action] {
+            let membership = self.membership(cluster, state);
+            weighted += membership * cluster.value;
+            total += membership;
+            memberships.push(membership);
+        }
+        let estimate = if total > 0.0 { weighted / total } else { 0.0 };
         let updated = estimate + beta * (target - estimate);
         let mut best: Option<(usize, f32)> = None;
-        for (index, cluster) in self.clusters[action].iter().enumerate() {
-            let membership = self.membership(cluster, state);
+        for (index, (cluster, &membership)) in self.clusters[action].iter().zip(&memberships).enumerate() {
             let matches = membership > self.epsilon && (updated - cluster.value).abs() < self.delta;
             if matches && best.is_none_or(|(_, p)| membership > p) {
                 best = Some((index, membership));
             }
         }
         if best.is_none() && self.clusters[action].len() >= MAX_CLUSTERS {
-            best = self.clusters[action]
-                .iter()
-                .enumerate()
-                .map(|(index, cluster)| (index, self.membership(cluster, state)))
-                .max_by(|a, b| a.1.total_cmp(&b.1));
+            best = memberships.iter().copied().enumerate().max_by(|a, b| a.1.total_cmp(&b.1));
         }
+        self.memberships = memberships;
         let changed = match best {
             Some((index, _)) => {
                 let cluster = &mut self.clusters[action][index];
@@ -99,6 +187,7 @@ impl Clustering {
                     let p = (cluster.probabilities[bit] * count + on) / (count + 1.0);
                     cluster.probabilities[bit] = p.clamp(FLOOR, 1.0 - FLOOR);
                 }
+                cluster.refresh();
                 cluster.value += beta * (target - cluster.value);
                 cluster.count += 1.0;
                 index
@@ -106,7 +195,7 @@ impl Clustering {
             None => {
                 let probabilities =
                     (0..self.bits).map(|bit| if state & (1 << bit) != 0 { 1.0 - FLOOR } else { FLOOR }).collect();
-                self.clusters[action].push(Cluster { probabilities, value: updated, count: 1.0 });
+                self.clusters[action].push(Cluster::new(probabilities, updated, 1.0));
                 self.created += 1;
                 self.clusters[action].len() - 1
             }
@@ -123,9 +212,11 @@ impl Clustering {
                 continue;
             }
             let (a, b) = (&self.clusters[action][index], &self.clusters[action][other]);
+            // The cheap test first: most clusters differ in value, and then their distance
+            // does not matter.
             let distance =
-                a.probabilities.iter().zip(&b.probabilities).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt();
-            if distance < self.rho && (a.value - b.value).abs() < self.delta {
+                || a.probabilities.iter().zip(&b.probabilities).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt();
+            if (a.value - b.value).abs() < self.delta && distance() < self.rho {
                 let absorbed = self.clusters[action].remove(other);
                 if other < index {
                     index -= 1;
@@ -135,6 +226,7 @@ impl Clustering {
                 for (p, q) in kept.probabilities.iter_mut().zip(&absorbed.probabilities) {
                     *p = (*p * kept.count + q * absorbed.count) / total;
                 }
+                kept.refresh();
                 kept.value = (kept.value * kept.count + absorbed.value * absorbed.count) / total;
                 kept.count = total;
                 other = 0;
@@ -148,6 +240,28 @@ impl Clustering {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn memberships_from_the_prefix_table_equal_the_whole_product() {
+        let clustering = Clustering::new(18, 1, 0.01, 0.5, 0.5);
+        let mut seed = 12345u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            seed
+        };
+        for _ in 0..200 {
+            let probabilities: Vec<f32> = (0..18).map(|_| (next() % 1000) as f32 / 1000.0).collect();
+            let cluster = Cluster::new(probabilities.clone(), 0.0, 1.0);
+            for _ in 0..50 {
+                let state = next() & ((1 << 18) - 1);
+                let whole = (0..18).fold(1.0f32, |product, bit| {
+                    let p = probabilities[bit];
+                    product * if state & (1 << bit) != 0 { p } else { 1.0 - p }
+                });
+                assert_eq!(clustering.membership(&cluster, state).to_bits(), whole.to_bits());
+            }
+        }
+    }
 
     #[test]
     fn one_cluster_merge_by_hand() {

@@ -168,7 +168,7 @@ impl Learner {
     pub(crate) fn export(&self) -> LearnedValues {
         match &self.model {
             Model::Table { table, .. } => LearnedValues::Rows(table.nonzero_rows()),
-            Model::Clusters(clustering) => LearnedValues::Clusters(clustering.clusters.clone()),
+            Model::Clusters(clustering) => LearnedValues::Clusters(clustering.clusters().to_vec()),
         }
     }
 
@@ -191,9 +191,9 @@ impl Learner {
                 }
             }
             (Model::Clusters(clustering), LearnedValues::Clusters(per_action)) => {
-                let actions = clustering.clusters.len();
+                let actions = clustering.clusters().len();
                 for (action, clusters) in per_action.iter().enumerate().take(actions) {
-                    clustering.clusters[action] = clusters.clone();
+                    clustering.set_clusters(action, clusters.clone());
                 }
             }
             // A mismatch is refused when the tables are checked, before any run.

@@ -292,11 +292,7 @@ impl TablesFile {
                         .map(|records| {
                             records
                                 .iter()
-                                .map(|record| Cluster {
-                                    probabilities: record.probabilities.clone(),
-                                    value: record.value,
-                                    count: record.count,
-                                })
+                                .map(|record| Cluster::new(record.probabilities.clone(), record.value, record.count))
                                 .collect()
                         })
                         .collect(),
