@@ -46,6 +46,11 @@ impl CoverageGrid {
         let first_row = ((low_y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
         let last_row = ((high_y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
         for row in first_row..=last_row {
+            // Most of a step's rows were swept already: a row whose cells are all marked is
+            // skipped word by word, without a test per cell.
+            if self.all_marked(row * self.columns + first_column, row * self.columns + last_column) {
+                continue;
+            }
             for column in first_column..=last_column {
                 let index = row * self.columns + column;
                 let (word, bit) = (index / 64, 1u64 << (index % 64));
@@ -64,6 +69,18 @@ impl CoverageGrid {
             }
         }
         self.newly.len() as u32
+    }
+
+    /// Whether every cell from index `first` to `last` (inclusive) is marked.
+    fn all_marked(&self, first: usize, last: usize) -> bool {
+        let (first_word, last_word) = (first / 64, last / 64);
+        (first_word..=last_word).all(|word| {
+            let low = if word == first_word { first % 64 } else { 0 };
+            let high = if word == last_word { last % 64 } else { 63 };
+            // Bits low..=high of the word.
+            let mask = (u64::MAX >> (63 - high)) & (u64::MAX << low);
+            self.marked[word] & mask == mask
+        })
     }
 
     pub fn covered_cells(&self) -> u32 {
@@ -101,6 +118,25 @@ impl CoverageGrid {
                 true
             }
             _ => false,
+        }
+    }
+}
+
+#[cfg(test)]
+mod all_marked_tests {
+    #[test]
+    fn a_run_of_cells_is_all_marked_only_when_each_is() {
+        let mut grid = super::CoverageGrid::new(200.0, 10.0, 1.0);
+        for index in [3usize, 60, 61, 62, 63, 64, 65, 130] {
+            grid.marked[index / 64] |= 1 << (index % 64);
+        }
+        assert!(grid.all_marked(60, 65) && grid.all_marked(3, 3) && grid.all_marked(130, 130));
+        assert!(!grid.all_marked(59, 65) && !grid.all_marked(60, 66) && !grid.all_marked(3, 130));
+        for first in 0..200 {
+            for last in first..(first + 70).min(2000) {
+                let each = (first..=last).all(|index| grid.marked[index / 64] & (1 << (index % 64)) != 0);
+                assert_eq!(grid.all_marked(first, last), each, "{first}..={last}");
+            }
         }
     }
 }
