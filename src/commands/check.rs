@@ -32,8 +32,21 @@ pub enum MessageFormat {
     Json,
 }
 
+/// The `.arch` files the paths name (see [`architecture_files`]); none at all is an error.
+pub(crate) fn architecture_files_in(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
+    let mut files = Vec::new();
+    for path in paths {
+        architecture_files(path, &mut files)?;
+    }
+    if files.is_empty() {
+        let given: Vec<String> = paths.iter().map(|path| path.display().to_string()).collect();
+        return Err(format!("no `.arch` file in {}", given.join(", ")));
+    }
+    Ok(files)
+}
+
 /// The `.arch` files a path names: itself, or every one under a folder, in name order.
-pub(crate) fn architecture_files(path: &Path, found: &mut Vec<PathBuf>) -> Result<(), String> {
+fn architecture_files(path: &Path, found: &mut Vec<PathBuf>) -> Result<(), String> {
     if !path.is_dir() {
         found.push(path.to_path_buf());
         return Ok(());
@@ -132,14 +145,7 @@ pub fn run(arguments: &CheckArguments) -> Result<ExitCode, String> {
         };
         return check_against(path, golden);
     }
-    let mut files = Vec::new();
-    for path in &arguments.files {
-        architecture_files(path, &mut files)?;
-    }
-    if files.is_empty() {
-        let given: Vec<String> = arguments.files.iter().map(|path| path.display().to_string()).collect();
-        return Err(format!("no `.arch` file in {}", given.join(", ")));
-    }
+    let files = architecture_files_in(&arguments.files)?;
     let (mut errors, mut warnings, mut unreadable) = (0usize, 0usize, 0usize);
     let mut lines = String::new();
     for path in &files {

@@ -1,7 +1,7 @@
 //! `subsume fmt PATH... [--check]`: architecture files in the one canonical layout, in place;
 //! `--check` changes nothing and shows what would change; `-` formats standard input.
 
-use crate::commands::check::architecture_files;
+use crate::commands::check::architecture_files_in;
 use crate::inputs::print_diagnostics_of;
 use crate::output::{print_stdout, write_file};
 use std::io::Read;
@@ -35,14 +35,7 @@ pub fn run(arguments: &FmtArguments) -> Result<ExitCode, String> {
         }
         return format_standard_input(arguments.check);
     }
-    let mut files = Vec::new();
-    for path in &arguments.files {
-        architecture_files(path, &mut files)?;
-    }
-    if files.is_empty() {
-        let given: Vec<String> = arguments.files.iter().map(|path| path.display().to_string()).collect();
-        return Err(format!("no `.arch` file in {}", given.join(", ")));
-    }
+    let files = architecture_files_in(&arguments.files)?;
     let (mut changed, mut refused) = (0usize, 0usize);
     for path in &files {
         match format_file(path, arguments.check)? {
