@@ -48,13 +48,7 @@ fn comments_of(text: &str) -> Vec<Comment> {
     let mut comments = Vec::new();
     let mut line_start = 0;
     for line in text.split_inclusive('\n') {
-        let hash = line.find('#');
-        let slashes = line.find("//");
-        let start = match (hash, slashes) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        };
-        if let Some(start) = start {
+        if let Some(start) = crate::source::comment_start(line) {
             let comment = line[start..].trim_end();
             comments.push(Comment { start: line_start + start, end: line_start + start + comment.len() });
         }

@@ -167,8 +167,7 @@ fn tight_span(text: &str, span: Span) -> Span {
     let mut written = text[span.start..span.end].trim_end();
     loop {
         let last_line = written.rfind('\n').map_or(0, |index| index + 1);
-        let comment = [written[last_line..].find('#'), written[last_line..].find("//")].into_iter().flatten().min();
-        match comment {
+        match crate::source::comment_start(&written[last_line..]) {
             Some(start) => written = written[..last_line + start].trim_end(),
             None => return Span::new(span.start, span.start + written.len()),
         }

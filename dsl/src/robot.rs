@@ -105,6 +105,26 @@ pub struct SonarUnit {
     pub facing_deg: f64,
 }
 
+impl SonarBin {
+    /// The bin in words: "an echo from 0 to 18 in".
+    pub fn range(&self) -> String {
+        let number = crate::file_problems::written_number;
+        format!("an echo from {} to {} in", number(self.min_in), number(self.max_in))
+    }
+}
+
+impl SonarUnit {
+    /// Where the unit sits in words: "on the rim at 90 deg, looking 90 deg from the heading".
+    pub fn placement(&self) -> String {
+        let number = crate::file_problems::written_number;
+        format!(
+            "on the rim at {} deg, looking {} deg from the heading",
+            number(self.mount_deg),
+            number(self.facing_deg)
+        )
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Bump {

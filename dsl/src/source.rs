@@ -51,3 +51,9 @@ pub fn floor_char_boundary(text: &str, mut offset: usize) -> usize {
     }
     offset
 }
+
+/// Where the comment of a line starts (`#` or `//` to the end of the line), if it has one. The
+/// language has no strings, so the first `#` or `//` always starts one.
+pub fn comment_start(line: &str) -> Option<usize> {
+    [line.find('#'), line.find("//")].into_iter().flatten().min()
+}

@@ -35,14 +35,8 @@ pub fn run(arguments: &RobotArguments) -> Result<ExitCode, String> {
         })
         .collect();
     rows.push(("Actions (`action == NAME`, policy rules)".into(), actions));
-    let bins: Vec<(String, String)> = profile
-        .sonar
-        .bins
-        .iter()
-        .map(|bin| {
-            (format!("`{}`", bin.name), format!("an echo from {} to {} in", number(bin.min_in), number(bin.max_in)))
-        })
-        .collect();
+    let bins: Vec<(String, String)> =
+        profile.sonar.bins.iter().map(|bin| (format!("`{}`", bin.name), bin.range())).collect();
     rows.push((format!("Sonar bins (each unit reads at most one; cone {} deg)", number(profile.sonar.cone_deg)), bins));
     let groups: Vec<(String, String)> = profile
         .sonar
@@ -59,16 +53,7 @@ pub fn run(arguments: &RobotArguments) -> Result<ExitCode, String> {
         .units
         .iter()
         .enumerate()
-        .map(|(index, unit)| {
-            (
-                format!("`s{index}.BIN`"),
-                format!(
-                    "on the rim at {} deg, looking {} deg from the heading",
-                    number(unit.mount_deg),
-                    number(unit.facing_deg)
-                ),
-            )
-        })
+        .map(|(index, unit)| (format!("`s{index}.BIN`"), unit.placement()))
         .collect();
     rows.push(("Sonar units (state bits `sN.BIN`)".into(), units));
     let stuck = match profile.stuck.rule {

@@ -162,12 +162,7 @@ fn dotted(document: &Document, typed: &str) -> Vec<CompletionItem> {
     };
     let Some(profile) = &document.profile else { return Vec::new() };
     let bins = || -> Vec<CompletionItem> {
-        profile
-            .sonar
-            .bins
-            .iter()
-            .map(|bin| item(&bin.name, CompletionItemKind::ENUM_MEMBER, format!("{} to {} in", bin.min_in, bin.max_in)))
-            .collect()
+        profile.sonar.bins.iter().map(|bin| item(&bin.name, CompletionItemKind::ENUM_MEMBER, bin.range())).collect()
     };
     match segments.as_slice() {
         ["sonar", _] => profile

@@ -85,7 +85,7 @@ impl Document {
 /// the file does not parse.
 fn robot_named(text: &str) -> Option<String> {
     text.lines().find_map(|line| {
-        let code = line.split(['#']).next().unwrap_or_default().split("//").next().unwrap_or_default();
+        let code = &line[..subsume_dsl::source::comment_start(line).unwrap_or(line.len())];
         let mut words = code.split_whitespace();
         while let Some(word) = words.next() {
             if word == "robot" {

@@ -72,19 +72,13 @@ pub fn hover(document: &Document, offset: usize) -> Option<String> {
 fn sonar_hover(profile: &RobotProfile, segments: &[&str], segment: usize) -> Option<String> {
     let sonar = &profile.sonar;
     let bin_text = |name: &str| {
-        sonar.bins.iter().find(|bin| bin.name == name).map(|bin| {
-            format!("sonar bin `{}`: an echo from {} to {} in", bin.name, number(bin.min_in), number(bin.max_in))
-        })
+        sonar.bins.iter().find(|bin| bin.name == name).map(|bin| format!("sonar bin `{}`: {}", bin.name, bin.range()))
     };
     let unit_text = |index: usize| {
-        sonar.units.get(index).map(|unit| {
-            format!(
-                "sonar unit `s{index}`: on the rim at {} deg, looking {} deg from the heading; cone {} deg",
-                number(unit.mount_deg),
-                number(unit.facing_deg),
-                number(sonar.cone_deg)
-            )
-        })
+        sonar
+            .units
+            .get(index)
+            .map(|unit| format!("sonar unit `s{index}`: {}; cone {} deg", unit.placement(), number(sonar.cone_deg)))
     };
     match (segments, segment) {
         (["sonar", ..], 0) => Some(format!(

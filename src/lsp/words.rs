@@ -1,6 +1,8 @@
 //! The word under or before the cursor, read lexically so that it works on text that does not
 //! parse yet.
 
+use subsume_dsl::source::comment_start;
+
 /// A dotted word (`sonar.front.near`) around `offset`: its start, its text, and which of its
 /// dot-separated segments the offset is in.
 pub struct WordAt<'t> {
@@ -35,20 +37,16 @@ pub fn word_at(text: &str, offset: usize) -> Option<WordAt<'_>> {
 /// Whether `offset` is inside a comment.
 pub fn in_comment(text: &str, offset: usize) -> bool {
     let line_start = text[..offset].rfind('\n').map_or(0, |index| index + 1);
-    let before = &text[line_start..offset];
-    before.contains('#') || before.contains("//")
+    comment_start(&text[line_start..offset]).is_some()
 }
 
 /// The text before `offset` without comments, for reading the blocks that enclose it.
 fn code_before(text: &str, offset: usize) -> String {
     text[..offset]
         .split_inclusive('\n')
-        .map(|line| {
-            let cut = [line.find('#'), line.find("//")].into_iter().flatten().min();
-            match cut {
-                Some(cut) => format!("{}\n", &line[..cut]),
-                None => line.to_string(),
-            }
+        .map(|line| match comment_start(line) {
+            Some(cut) => format!("{}\n", &line[..cut]),
+            None => line.to_string(),
         })
         .collect()
 }
@@ -88,8 +86,7 @@ pub fn enclosing_blocks(text: &str, offset: usize) -> Vec<String> {
 pub fn line_before(text: &str, offset: usize) -> &str {
     let line_start = text[..offset].rfind('\n').map_or(0, |index| index + 1);
     let before = &text[line_start..offset];
-    let cut = [before.find('#'), before.find("//")].into_iter().flatten().min();
-    cut.map_or(before, |cut| &before[..cut])
+    comment_start(before).map_or(before, |cut| &before[..cut])
 }
 
 #[cfg(test)]
