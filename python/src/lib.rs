@@ -201,22 +201,17 @@ impl Obelix {
 
     /// The dense index of a percept's bits among the robot's reachable states.
     fn state_index(&self, bits: u32) -> PyResult<usize> {
-        self.robot
-            .experiment
-            .profile()
-            .dense_index(bits)
-            .ok_or_else(|| failed(format!("{bits:#x} is not a state the robot can sense")))
+        state_index(&self.robot.experiment, bits)
     }
 
     #[getter]
     fn action_names(&self) -> Vec<String> {
-        self.robot.experiment.profile().actions.iter().map(|action| action.name.clone()).collect()
+        action_names(&self.robot.experiment)
     }
 
     #[getter]
     fn bit_names(&self) -> Vec<String> {
-        let profile = self.robot.experiment.profile();
-        (0..profile.state_bit_count()).map(|bit| profile.bit_name(bit)).collect()
+        bit_names(&self.robot.experiment)
     }
 
     #[getter]
@@ -248,6 +243,22 @@ impl Obelix {
         let (pixels, width, height) = api::svg_rgb(&svg, scale).map_err(failed)?;
         Ok((PyBytes::new(py, &pixels), width, height))
     }
+}
+
+fn state_index(experiment: &Experiment, bits: u32) -> PyResult<usize> {
+    experiment
+        .profile()
+        .dense_index(bits)
+        .ok_or_else(|| failed(format!("{bits:#x} is not a state the robot can sense")))
+}
+
+fn action_names(experiment: &Experiment) -> Vec<String> {
+    experiment.profile().actions.iter().map(|action| action.name.clone()).collect()
+}
+
+fn bit_names(experiment: &Experiment) -> Vec<String> {
+    let profile = experiment.profile();
+    (0..profile.state_bit_count()).map(|bit| profile.bit_name(bit)).collect()
 }
 
 fn check_action(robot: &Robot, action: usize) -> PyResult<()> {
@@ -347,6 +358,33 @@ impl ObelixBatch {
 
     fn info<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyDict>> {
         self.robots.get(index).ok_or_else(|| failed(format!("no robot {index}")))?.info(py)
+    }
+
+    /// The dense state indices (little-endian u32) of percept bits as `step` and `reset` give them.
+    fn state_indices<'py>(&self, py: Python<'py>, bits: &[u8]) -> PyResult<Bound<'py, PyBytes>> {
+        let experiment = &self.robots[0].experiment;
+        let indices = bits
+            .chunks_exact(4)
+            .map(|word| {
+                state_index(experiment, u32::from_le_bytes([word[0], word[1], word[2], word[3]])).map(|i| i as u32)
+            })
+            .collect::<PyResult<Vec<u32>>>()?;
+        Ok(PyBytes::new(py, &bytes_of_u32(&indices)))
+    }
+
+    #[getter]
+    fn action_names(&self) -> Vec<String> {
+        action_names(&self.robots[0].experiment)
+    }
+
+    #[getter]
+    fn bit_names(&self) -> Vec<String> {
+        bit_names(&self.robots[0].experiment)
+    }
+
+    #[getter]
+    fn state_count(&self) -> usize {
+        self.robots[0].experiment.profile().dense_state_count()
     }
 }
 

@@ -135,23 +135,21 @@ class ObelixVectorEnv(gymnasium.vector.VectorEnv):
     ) -> None:
         steps = _default_steps(world) if max_steps is None else int(max_steps)
         self._batch = _subsume.ObelixBatch(int(num_envs), world, architecture, behavior, steps, list(sets))
-        probe = _subsume.Obelix(world, architecture, behavior, steps, list(sets))
-        self.action_names: Tuple[str, ...] = tuple(probe.action_names)
-        self.bit_names: Tuple[str, ...] = tuple(probe.bit_names)
-        self._probe = probe
+        self.action_names: Tuple[str, ...] = tuple(self._batch.action_names)
+        self.bit_names: Tuple[str, ...] = tuple(self._batch.bit_names)
         self.num_envs = int(num_envs)
         self.observation = observation
         self.max_steps = steps
         self.single_action_space = spaces.Discrete(len(self.action_names))
-        self.single_observation_space = _observation_space(observation, len(self.bit_names), probe.state_count)
+        self.single_observation_space = _observation_space(observation, len(self.bit_names), self._batch.state_count)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._shifts = np.arange(len(self.bit_names), dtype=np.uint32)
 
     def _observe(self, raw: bytes) -> np.ndarray:
-        bits = np.frombuffer(raw, dtype="<u4")
         if self.observation == "index":
-            return np.array([self._probe.state_index(int(value)) for value in bits], dtype=np.int64)
+            return np.frombuffer(self._batch.state_indices(raw), dtype="<u4").astype(np.int64)
+        bits = np.frombuffer(raw, dtype="<u4")
         return ((bits[:, None] >> self._shifts) & 1).astype(np.int8)
 
     def reset(self, *, seed: Union[int, List[int], None] = None, options: Optional[Dict[str, Any]] = None):
