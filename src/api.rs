@@ -147,7 +147,7 @@ pub fn state_svg(world: &World, body: &RobotBody, state: &SimState, title: &str)
     let mut now = world.clone();
     now.start_position = state.position;
     now.start_heading = StartHeading::Fixed(state.heading);
-    now.box_starts = state.boxes.clone();
+    now.box_starts = state.boxes.centers().to_vec();
     crate::pictures::map::map_svg(&now, body, None, title)
 }
 

@@ -107,7 +107,7 @@ impl Robot {
         info.set_item("trial", self.trial)?;
         info.set_item("step", self.step)?;
         info.set_item("pose", (state.position.x, state.position.y, state.heading.to_degrees()))?;
-        let boxes: Vec<(f32, f32)> = state.boxes.iter().map(|point| (point.x, point.y)).collect();
+        let boxes: Vec<(f32, f32)> = state.boxes.centers().iter().map(|point| (point.x, point.y)).collect();
         info.set_item("boxes", PyList::new(py, boxes)?)?;
         let measures = PyDict::new(py);
         let totals = &self.totals;

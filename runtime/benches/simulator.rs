@@ -1,5 +1,7 @@
-//! Sense-and-act steps per second on each shipped world and on a generated map of 1,000
-//! obstacles, each as a ratio to the floor kernel run in this same process.
+//! Sense-and-act steps per second on each shipped world, on generated maps of 100, 1,000 and
+//! 10,000 obstacles at one density (the arena grows with them), and in one room with 3, 30 and
+//! 100 boxes, each as a ratio to the floor kernel run in this same process and to the original
+//! room's rate.
 //!
 //!     cargo bench -p subsume-runtime --bench simulator
 
@@ -17,22 +19,43 @@ use subsume_runtime::sim::world::World;
 const STEPS: usize = 2_000_000;
 const ROUNDS: usize = 3;
 
+/// A square arena of obstacles at one density (one per 5,760 square inches, the density of
+/// 1,000 in a 200 ft square), its side growing with their number, so that the rows show the
+/// cost per step as the arena grows at fixed density.
 fn generated_map(obstacles: usize) -> String {
     let mut rng = Pcg64Mcg::seed_from_u64(1000);
-    let side = 2400.0f32;
+    let side = (obstacles as f32 * 5760.0).sqrt().max(200.0);
+    let middle = side / 2.0;
+    // The coverage grid is limited to a million cells; the largest arena needs larger ones.
+    let coverage_cell = (side / 990.0).max(3.0);
     let mut text = format!(
-        "name = \"generated\"\nunits = \"in\"\ncoverage_cell = 3.0\nbox_size = 12.0\n[arena]\nwidth = {side}\nheight = {side}\n\
-         [start]\nposition = [1200.0, 1200.0]\nheading = \"random\"\n"
+        "name = \"obstacles-{obstacles}\"\nunits = \"in\"\ncoverage_cell = {coverage_cell}\nbox_size = 12.0\n[arena]\n\
+         width = {side}\nheight = {side}\n[start]\nposition = [{middle}, {middle}]\nheading = \"random\"\n"
     );
     let mut placed = 0;
     while placed < obstacles {
         let (x, y) = (rng.random_range(20.0..side - 20.0), rng.random_range(20.0..side - 20.0));
         let (w, h) = (rng.random_range(6.0..30.0f32), rng.random_range(6.0..30.0f32));
-        if (x - 1200.0).abs() < 40.0 && (y - 1200.0).abs() < 40.0 {
+        if (x - middle).abs() < 40.0 && (y - middle).abs() < 40.0 {
             continue;
         }
         text.push_str(&format!("[[obstacles]]\ncenter = [{x}, {y}]\nsize = [{w}, {h}]\n"));
         placed += 1;
+    }
+    text
+}
+
+/// The sparse map's floor (40 x 30 ft) with `boxes` boxes on a grid and nothing else, so that
+/// two rows differ only in the number of boxes.
+fn room_of_boxes(boxes: usize) -> String {
+    let mut text = format!(
+        "name = \"boxes-{boxes}\"\nunits = \"in\"\ncoverage_cell = 3.0\nbox_size = 12.0\n[arena]\nwidth = 480.0\n\
+         height = 360.0\n[start]\nposition = [240.0, 180.0]\nheading = \"random\"\n"
+    );
+    // Twelve columns by ten rows of places 36 in apart, the middle one kept for the robot.
+    let places = (0..120).map(|index| (42.0 + (index % 12) as f32 * 36.0, 18.0 + (index / 12) as f32 * 36.0));
+    for (x, y) in places.filter(|(x, y)| (x - 240.0).abs() > 30.0 || (y - 180.0).abs() > 30.0).take(boxes) {
+        text.push_str(&format!("[[boxes]]\ncenter = [{x}, {y}]\n"));
     }
     text
 }
@@ -57,8 +80,13 @@ fn main() {
         .iter()
         .map(|name| World::load(format!("{root}{name}.toml").as_ref(), &body).unwrap())
         .collect();
-    worlds.push(World::from_toml("generated-1000", &generated_map(1000), &body).unwrap());
-    println!("{:<16} {:>14} {:>14} {:>8}", "world", "steps/s", "kernel/s", "ratio");
+    for obstacles in [100, 1_000, 10_000] {
+        worlds.push(World::from_toml("generated", &generated_map(obstacles), &body).unwrap());
+    }
+    for boxes in [3, 30, 100] {
+        worlds.push(World::from_toml("boxes", &room_of_boxes(boxes), &body).unwrap());
+    }
+    println!("{:<20} {:>10} {:>10} {:>8}", "world", "steps/s", "kernel/s", "ratio");
     let mut original_rate = 0.0;
     for world in &worlds {
         // Interleave kernel and simulator rounds and keep each one's best, so that drift in the
@@ -72,12 +100,14 @@ fn main() {
             original_rate = best_simulator;
         }
         println!(
-            "{:<16} {:>14.0} {:>14.0} {:>7.2}x   ({} statics, {:.2}x original's rate)",
+            "{:<20} {:>10.0} {:>10.0} {:>7.2}x   ({} statics, {} boxes, {:.0} in square, {:.2}x original's rate)",
             world.name,
             best_simulator,
             best_kernel,
             best_simulator / best_kernel,
             world.statics.len(),
+            world.box_starts.len(),
+            world.width.max(world.height),
             best_simulator / original_rate.max(1.0)
         );
     }

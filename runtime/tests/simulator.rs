@@ -146,7 +146,7 @@ fn a_pushed_box_moves_by_the_step_and_never_into_a_wall() {
     let outcome = step(&world, &body, &mut state, FORWARD);
     assert!(outcome.stuck);
     assert!(outcome.pushed_box.is_none_or(|(_, shift)| shift < 1e-3));
-    assert!(state.boxes[0].x + 6.0 <= 118.5 + 1e-4);
+    assert!(state.boxes.centers()[0].x + 6.0 <= 118.5 + 1e-4);
 }
 
 #[test]
@@ -183,12 +183,12 @@ fn push_at(degrees: f32, contact: &str) -> (World, RobotBody, SimState) {
 fn inside_the_friction_cone_the_box_sticks_and_moves_with_the_robot() {
     // tan(10 deg) = 0.18 is inside a cone of friction 0.4: the box goes where the robot goes.
     let (world, body, mut state) = push_at(10.0, "[contact]\nmodel = \"slip\"\nfriction = 0.4");
-    let start_box = state.boxes[0];
+    let start_box = state.boxes.centers()[0];
     let outcome = step(&world, &body, &mut state, FORWARD);
     let heading = direction(10f32.to_radians());
     // First contact after 0.5 / cos(10 deg) - SKIN of travel; the rest of the 12 in step moves the box.
     let reach = 0.5 / 10f32.to_radians().cos() - SKIN;
-    let moved = state.boxes[0] - start_box;
+    let moved = state.boxes.centers()[0] - start_box;
     assert!((moved - heading * (12.0 - reach)).norm() < 1e-3, "{moved:?}");
     assert!((outcome.distance - 12.0).abs() < 1e-4);
     let (_, manhattan) = outcome.pushed_box.unwrap();
@@ -201,12 +201,12 @@ fn outside_the_friction_cone_the_robot_slides_along_the_face() {
     // box moves cos(40 deg) = 0.766 in along the normal (+x) and 0.4 x 0.766 = 0.306 in along
     // the face, the way the robot slides.
     let (world, body, mut state) = push_at(40.0, "[contact]\nmodel = \"slip\"\nfriction = 0.4");
-    let start_box = state.boxes[0];
+    let start_box = state.boxes.centers()[0];
     let outcome = step(&world, &body, &mut state, FORWARD);
     let along = 40f32.to_radians().cos();
     let reach = 0.5 / along - SKIN;
     let further = 12.0 - reach;
-    let moved = state.boxes[0] - start_box;
+    let moved = state.boxes.centers()[0] - start_box;
     assert!((moved.x - further * along).abs() < 1e-3, "{moved:?}");
     assert!((moved.y - further * 0.4 * along).abs() < 1e-3, "{moved:?}");
     assert!((outcome.distance - 12.0).abs() < 1e-4, "the robot drives its full step");
@@ -215,7 +215,7 @@ fn outside_the_friction_cone_the_robot_slides_along_the_face() {
     // The same push under `carried` moves the box along the heading instead.
     let (world, body, mut state) = push_at(40.0, "[contact]\nmodel = \"carried\"");
     step(&world, &body, &mut state, FORWARD);
-    let carried = state.boxes[0] - start_box;
+    let carried = state.boxes.centers()[0] - start_box;
     assert!((carried - direction(40f32.to_radians()) * further).norm() < 1e-3, "{carried:?}");
 }
 
@@ -251,13 +251,13 @@ fn pressing_a_box_against_a_wall_pushes_nothing() {
         let mut state = start(&world, &body);
         let mut pressing = 0;
         for _ in 0..400 {
-            let before = state.boxes[0];
+            let before = state.boxes.centers()[0];
             let outcome = step(&world, &body, &mut state, FORWARD);
             if outcome.stuck && outcome.touched_box == Some(0) {
                 pressing += 1;
                 // Once the box is pinned, nothing moves and nothing is pushed.
                 if pressing > 1 {
-                    assert_eq!(state.boxes[0], before, "at {degrees} degrees the pinned box crept");
+                    assert_eq!(state.boxes.centers()[0], before, "at {degrees} degrees the pinned box crept");
                     assert_eq!(outcome.pushed_box, None, "at {degrees} degrees a press counted as a push");
                 }
             }
@@ -279,7 +279,7 @@ fn the_same_seed_gives_the_same_trajectory() {
         for index in 0..300 {
             let action = if index % 7 < 4 { FORWARD } else { 1 + index % 4 };
             step(&world, &body, &mut state, action);
-            poses.push((state.position, state.heading, state.boxes.clone()));
+            poses.push((state.position, state.heading, state.boxes.centers().to_vec()));
         }
         poses
     };
@@ -370,13 +370,13 @@ proptest! {
             for shape in &world.statics {
                 prop_assert!(point_distance(shape, state.position) >= body.radius - 1e-3, "robot inside a static");
             }
-            for (index, center) in state.boxes.iter().enumerate() {
+            for (index, center) in state.boxes.centers().iter().enumerate() {
                 let shape = world.box_shape(*center);
                 prop_assert!(point_distance(&shape, state.position) >= body.radius - 1e-3, "robot inside box {}", index);
                 for other in &world.statics {
                     prop_assert!(!rectangles_overlap(&shape.tightened(1e-3), other), "box {} inside a static", index);
                 }
-                for (other_index, other) in state.boxes.iter().enumerate() {
+                for (other_index, other) in state.boxes.centers().iter().enumerate() {
                     if other_index != index {
                         prop_assert!(!rectangles_overlap(&shape.tightened(1e-3), &world.box_shape(*other)), "boxes overlap");
                     }

@@ -56,7 +56,7 @@ pub(crate) fn run_trials(
         let mut trial_trace = trace.as_ref().map(|_| TrialTrace {
             robot: vec![[sim.position.x, sim.position.y, sim.heading]],
             percepts: vec![sim.percept.bits()],
-            box_starts: sim.boxes.iter().map(|center| [center.x, center.y]).collect(),
+            box_starts: sim.boxes.centers().iter().map(|center| [center.x, center.y]).collect(),
             covered_cells: sim.coverage.newly_covered().to_vec(),
             covered_until: vec![sim.coverage.newly_covered().len() as u32],
             ..TrialTrace::default()
@@ -88,7 +88,7 @@ pub(crate) fn run_trials(
                 robot.box_pushing_steps += 1;
                 robot.box_distance_in += f64::from(distance);
                 if let Some(trial_trace) = trial_trace.as_mut() {
-                    let center = sim.boxes[pushed];
+                    let center = sim.boxes.centers()[pushed];
                     trial_trace.pushes.push((index, pushed as u16, [center.x, center.y]));
                 }
             }

@@ -1,9 +1,10 @@
 //! The simulator: [`world`] reads floor maps, [`body`] a robot's geometry from its profile,
 //! [`simulator`] steps the dynamic state ([`motion`] and [`sensors`] do the geometry on the
-//! closed forms of [`geometry`], [`coverage`] the area grid, [`spatial_index`] the broad phase),
+//! closed forms of [`geometry`], [`coverage`] the area grid, [`spatial_index`] the broad phase of the statics, [`boxes`] that of the boxes),
 //! [`environment`] wraps it for outside code.
 
 pub mod body;
+pub mod boxes;
 pub mod coverage;
 pub mod environment;
 pub mod generate;

@@ -6,6 +6,7 @@
 //! boxes. The robot always drives along its heading; the move is blocked (STUCK) when it ends
 //! short of the full step.
 
+use crate::sim::boxes::Boxes;
 use crate::sim::geometry::{direction, disk_sweep, point_distance, rectangle_sweep, Point, Vector};
 use crate::sim::world::{BoxContact, World};
 use parry2d::math::Isometry;
@@ -76,7 +77,7 @@ pub(crate) fn forward(
     radius: f32,
     position: &mut Point,
     heading: f32,
-    boxes: &mut [Point],
+    boxes: &mut Boxes,
     length: f32,
 ) -> ForwardMove {
     let unit = direction(heading);
@@ -101,25 +102,41 @@ pub(crate) fn forward(
             free = free.min((t - SKIN).max(0.0));
         }
     }
+    // The first box the disk meets is the one it may push (ties go to the lower index, the
+    // world file's order); every other box it meets stops it short. Only the nearest other
+    // contact matters, so the order in which the broad phase lists the boxes does not.
     let mut first_box: Option<(usize, f32)> = None;
-    for (index, center) in boxes.iter().enumerate() {
-        if let Some(t) = disk_sweep(&world.box_shape(*center), start, unit, radius, length) {
-            if first_box.is_none_or(|(_, best)| t < best) {
-                if let Some((_, previous)) = first_box {
-                    free = free.min((previous - SKIN).max(0.0));
+    let mut other_contact = f32::INFINITY;
+    let half_box = world.box_size / 2.0;
+    boxes.near(start, radius + length + half_box + 1.0, |index, center| {
+        let shape = world.box_shape(center);
+        if shape.mins.x > swept.maxs.x + 1.0
+            || shape.maxs.x < swept.mins.x - 1.0
+            || shape.mins.y > swept.maxs.y + 1.0
+            || shape.maxs.y < swept.mins.y - 1.0
+        {
+            return;
+        }
+        if let Some(t) = disk_sweep(&shape, start, unit, radius, length) {
+            match first_box {
+                Some((best_index, best)) if (t, index) >= (best, best_index) => other_contact = other_contact.min(t),
+                Some((_, best)) => {
+                    other_contact = other_contact.min(best);
+                    first_box = Some((index, t));
                 }
-                first_box = Some((index, t));
-            } else {
-                free = free.min((t - SKIN).max(0.0));
+                None => first_box = Some((index, t)),
             }
         }
+    });
+    if other_contact.is_finite() {
+        free = free.min((other_contact - SKIN).max(0.0));
     }
     let mut result = ForwardMove::default();
     let advance = match first_box {
         Some((pushed, contact)) if (contact - SKIN).max(0.0) <= free => {
             let reach = (contact - SKIN).max(0.0);
             let wanted = length - reach;
-            let box_shape = world.box_shape(boxes[pushed]);
+            let box_shape = world.box_shape(boxes.centers()[pushed]);
             let per_advance = box_motion(world.contact, &box_shape, start + unit * reach, unit, radius);
             let speed = per_advance.norm();
             // How far the robot can go on before the box it pushes meets something.
@@ -127,18 +144,21 @@ pub(crate) fn forward(
             if speed > 0.0 {
                 let heading = per_advance / speed;
                 let mut box_free = wanted * speed;
-                for index in world.index.near(boxes[pushed]) {
+                for index in world.index.near(boxes.centers()[pushed]) {
                     if let Some(t) = rectangle_sweep(&box_shape, &world.statics[*index as usize], heading, box_free) {
                         box_free = box_free.min((t - SKIN).max(0.0));
                     }
                 }
-                for (other, center) in boxes.iter().enumerate() {
+                // Another box it can meet has its centre within a box's size and the travel. In
+                // the boxes' order: the limit shrinks as they are met.
+                let pushed_center = boxes.centers()[pushed];
+                boxes.near_in_order(pushed_center, world.box_size + box_free + 1.0, |other, center| {
                     if other != pushed {
-                        if let Some(t) = rectangle_sweep(&box_shape, &world.box_shape(*center), heading, box_free) {
+                        if let Some(t) = rectangle_sweep(&box_shape, &world.box_shape(center), heading, box_free) {
                             box_free = box_free.min((t - SKIN).max(0.0));
                         }
                     }
-                }
+                });
                 // A box pinned against something does not creep: it moves a real distance or
                 // not at all, and the robot behind it stops where the box stops.
                 let box_free = if box_free < SHORTEST_MOVE { 0.0 } else { box_free };
@@ -153,12 +173,14 @@ pub(crate) fn forward(
             }
             // The robot slides along the face, never into the box: should rounding at a corner
             // bring its disk into the moved box, it stops at the contact instead.
-            let moved_box = world.box_shape(boxes[pushed] + shift);
+            let moved_box = world.box_shape(boxes.centers()[pushed] + shift);
             if point_distance(&moved_box, start + unit * (reach + further)) < radius {
                 shift = Vector::zeros();
                 further = 0.0;
             }
-            boxes[pushed] += shift;
+            if shift != Vector::zeros() {
+                boxes.move_to(pushed, boxes.centers()[pushed] + shift);
+            }
             result.touched_box = Some(pushed);
             result.box_shift = shift;
             reach + further

@@ -1,6 +1,7 @@
 //! Sensing: the eight sonar cones, the BUMP detector, and the percept they make.
 
 use crate::sim::body::RobotBody;
+use crate::sim::boxes::Boxes;
 use crate::sim::geometry::{
     closest_point, cone_distance_given_nearest, direction, point_distance, rotate, Point, Vector,
 };
@@ -78,7 +79,7 @@ pub(crate) fn sense(
     body: &RobotBody,
     position: Point,
     heading: f32,
-    boxes: &[Point],
+    boxes: &Boxes,
     stuck: bool,
     nearby: &mut Vec<Aabb>,
 ) -> Percept {
@@ -87,11 +88,15 @@ pub(crate) fn sense(
     let reach = body.radius + body.sonar_range().max(body.bump_range);
     nearby.clear();
     let statics = world.index.near(position).iter().map(|index| world.statics[*index as usize]);
-    nearby.extend(
-        statics
-            .chain(boxes.iter().map(|center| world.box_shape(*center)))
-            .filter(|shape| point_distance(shape, position) < reach),
-    );
+    nearby.extend(statics.filter(|shape| point_distance(shape, position) < reach));
+    // A box within `reach` has its centre within reach and half its size of here on each axis;
+    // the margin only absorbs rounding. The cones take the nearest hit, whatever the order.
+    boxes.near(position, reach + world.box_size / 2.0 + 1.0, |_, center| {
+        let shape = world.box_shape(center);
+        if point_distance(&shape, position) < reach {
+            nearby.push(shape);
+        }
+    });
     let shapes: &[Aabb] = nearby;
     let bins = body.bins.len() as u32;
     let range = body.sonar_range();

@@ -3,6 +3,7 @@
 //! from the generator the caller passes.
 
 use crate::sim::body::{Motion, RobotBody};
+use crate::sim::boxes::Boxes;
 use crate::sim::coverage::CoverageGrid;
 use crate::sim::geometry::{Point, Vector};
 use crate::sim::motion::forward;
@@ -17,7 +18,8 @@ pub struct SimState {
     pub position: Point,
     /// Radians, counter-clockwise from +x, kept in `[0, 2 pi)`.
     pub heading: f32,
-    pub boxes: Vec<Point>,
+    /// The boxes where they are now (`Boxes::centers`), with their broad phase.
+    pub boxes: Boxes,
     /// The latest forward move was blocked.
     pub(crate) stuck: bool,
     pub coverage: CoverageGrid,
@@ -57,15 +59,14 @@ pub fn reset<R: Rng>(world: &World, body: &RobotBody, rng: &mut R, reuse: Option
     };
     let mut state = match reuse {
         Some(mut state) => {
-            state.boxes.clear();
-            state.boxes.extend_from_slice(&world.box_starts);
+            state.boxes.reset(world);
             state.coverage.clear();
             state
         }
         None => SimState {
             position: world.start_position,
             heading,
-            boxes: world.box_starts.clone(),
+            boxes: Boxes::at_start(world),
             stuck: false,
             coverage: CoverageGrid::new(world.width, world.height, world.coverage_cell),
             last_contact: None,
