@@ -321,22 +321,37 @@ impl Learner {
                     updated.is_empty()
                         || updated.get(neighbour as usize / 64).is_some_and(|word| word & (1 << (neighbour % 64)) != 0)
                 };
+                // The neighbours are gathered first and nudged in one call, in the same order.
+                let mut gathered = [0u32; SPREAD_BATCH];
+                let mut count = 0;
+                let mut nudge = |neighbour: u32, table: &mut QTable| {
+                    if admits(neighbour) {
+                        gathered[count] = neighbour;
+                        count += 1;
+                        if count == SPREAD_BATCH {
+                            table.nudge_each(&gathered, transition.action, target, beta);
+                            count = 0;
+                        }
+                    }
+                };
                 match keying {
+                    Keying::Dense { radius: 1 } => {
+                        for neighbour in codec.hamming_one_keys(key) {
+                            nudge(*neighbour, table);
+                        }
+                    }
                     Keying::Dense { radius } => {
                         codec.for_each_hamming_neighbour(transition.state, *radius, &mut |_, neighbour| {
-                            if admits(neighbour) {
-                                table.nudge(neighbour, transition.action, target, beta);
-                            }
+                            nudge(neighbour, table)
                         });
                     }
                     Keying::Reduced { neighbours } => {
                         for neighbour in &neighbours[key as usize] {
-                            if admits(*neighbour) {
-                                table.nudge(*neighbour, transition.action, target, beta);
-                            }
+                            nudge(*neighbour, table);
                         }
                     }
                 }
+                table.nudge_each(&gathered[..count], transition.action, target, beta);
             }
             Model::Clusters(clusters) => clusters.learn(transition.state, transition.action, target, beta),
         }
@@ -350,6 +365,10 @@ impl Learner {
         }
     }
 }
+
+/// How many spread keys are gathered before they are nudged together: more than a state's
+/// Hamming(1) neighbours (18 for OBELIX), so that one call usually takes them all.
+const SPREAD_BATCH: usize = 32;
 
 fn key_of(codec: &StateCodec, keying: &Keying, state: u32) -> Option<u32> {
     match keying {

@@ -73,6 +73,29 @@ impl QTable {
         }
     }
 
+    /// [`QTable::nudge`] of one action in each of `keys`, in their order, with the storage
+    /// looked at once: the spread nudges a dozen or more keys per update.
+    pub(crate) fn nudge_each(&mut self, keys: &[u32], action: usize, target: f32, rate: f32) {
+        match self {
+            QTable::Dense { actions, values, changed } => {
+                for key in keys {
+                    let index = *key as usize * *actions + action;
+                    let Some(value) = values.get_mut(index) else { continue };
+                    let new = *value + rate * (target - *value);
+                    if new != *value {
+                        *value = new;
+                        changed[index / 64] |= 1 << (index % 64);
+                    }
+                }
+            }
+            QTable::Sparse { .. } => {
+                for key in keys {
+                    self.nudge(*key, action, target, rate);
+                }
+            }
+        }
+    }
+
     /// Sets a value as loaded from a file: not a change made by learning.
     pub fn load(&mut self, key: u32, action: usize, value: f32) {
         match self {

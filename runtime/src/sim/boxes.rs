@@ -8,7 +8,7 @@
 //! visits boxes is therefore not their order in the world file: every caller must give a result
 //! that does not depend on it (a minimum, with ties broken by the box's index).
 
-use crate::sim::geometry::Point;
+use crate::sim::geometry::{grid_cell, Point};
 use crate::sim::world::World;
 
 /// No box: the end of a cell's list.
@@ -118,14 +118,12 @@ impl Boxes {
     /// The cells from `low` to `high` along one axis, clamped to the grid (a box pushed to the
     /// arena's edge still belongs to the edge cell).
     fn span(&self, low: f32, high: f32, count: usize) -> (usize, usize) {
-        let first = ((low / self.cell).floor().max(0.0) as usize).min(count - 1);
-        let last = ((high / self.cell).floor().max(0.0) as usize).min(count - 1);
-        (first, last)
+        (grid_cell(low, self.cell, count), grid_cell(high, self.cell, count))
     }
 
     fn cell_index(&self, center: Point) -> u32 {
-        let column = ((center.x / self.cell).floor().max(0.0) as usize).min(self.columns - 1);
-        let row = ((center.y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
+        let column = grid_cell(center.x, self.cell, self.columns);
+        let row = grid_cell(center.y, self.cell, self.rows);
         (row * self.columns + column) as u32
     }
 

@@ -1,6 +1,6 @@
 //! The coverage grid: which cells of a fine grid the robot's disk has ever overlapped.
 
-use crate::sim::geometry::{capsule_overlaps, Point};
+use crate::sim::geometry::{capsule_overlaps, grid_cell, Point};
 use parry2d::bounding_volume::Aabb;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -41,10 +41,10 @@ impl CoverageGrid {
         self.newly.clear();
         let (low_x, high_x) = (from.x.min(to.x) - radius, from.x.max(to.x) + radius);
         let (low_y, high_y) = (from.y.min(to.y) - radius, from.y.max(to.y) + radius);
-        let first_column = ((low_x / self.cell).floor().max(0.0) as usize).min(self.columns - 1);
-        let last_column = ((high_x / self.cell).floor().max(0.0) as usize).min(self.columns - 1);
-        let first_row = ((low_y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
-        let last_row = ((high_y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
+        let first_column = grid_cell(low_x, self.cell, self.columns);
+        let last_column = grid_cell(high_x, self.cell, self.columns);
+        let first_row = grid_cell(low_y, self.cell, self.rows);
+        let last_row = grid_cell(high_y, self.cell, self.rows);
         for row in first_row..=last_row {
             // Most of a step's rows were swept already: a row whose cells are all marked is
             // skipped word by word, without a test per cell.

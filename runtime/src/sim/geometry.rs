@@ -11,6 +11,16 @@ use parry2d::bounding_volume::Aabb;
 pub type Point = Point2<f32>;
 pub(crate) type Vector = Vector2<f32>;
 
+/// The index, from 0 to `count - 1`, of the grid cell of side `cell` that holds `coordinate`
+/// along one axis; coordinates off the grid go to its edge cells.
+///
+/// `max(0.0)` before the cast, not `floor()`: for a non-negative number the cast's truncation
+/// is the floor, every negative number goes to cell 0 either way, and the x86-64 baseline has
+/// no floor instruction (`floor()` is a library call, about 3% of a step).
+pub(crate) fn grid_cell(coordinate: f32, cell: f32, count: usize) -> usize {
+    ((coordinate / cell).max(0.0) as usize).min(count - 1)
+}
+
 /// A rectangle from its centre and full size.
 pub(crate) fn rectangle(center: Point, size: Vector) -> Aabb {
     Aabb::new(center - size / 2.0, center + size / 2.0)

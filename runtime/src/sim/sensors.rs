@@ -48,9 +48,10 @@ pub(crate) fn sonar_reading(body: &RobotBody, distance: Option<f32>) -> Option<u
     body.bins.iter().position(|(min, max)| distance >= *min && distance < *max)
 }
 
-/// The nearest surface inside a cone among `shapes`, if closer than `range`.
-fn nearest_in_cone<'a>(
-    shapes: impl Iterator<Item = &'a Aabb>,
+/// The nearest surface inside a cone among `shapes`, if closer than `range`. The result is the
+/// least distance found, so it does not depend on the order of the shapes.
+fn nearest_in_cone(
+    shapes: &[Aabb],
     apex: Point,
     cone: (Vector, [Vector; 2]),
     cos_half: f32,
@@ -106,14 +107,14 @@ pub(crate) fn sense(
         let apex = position + rotate(sonar.mount_unit, turn) * body.radius;
         let cone =
             (rotate(sonar.axis_unit, turn), [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)]);
-        let distance = nearest_in_cone(shapes.iter(), apex, cone, body.cone_half_cos, range);
+        let distance = nearest_in_cone(shapes, apex, cone, body.cone_half_cos, range);
         if let Some(bin) = sonar_reading(body, distance) {
             bits |= 1 << (unit as u32 * bins + bin as u32);
         }
     }
     let bump_cone = (turn, [rotate(body.bump_edge_units[0], turn), rotate(body.bump_edge_units[1], turn)]);
     let bump_reach = body.radius + body.bump_range;
-    if nearest_in_cone(shapes.iter(), position, bump_cone, body.bump_half_cos, bump_reach).is_some() {
+    if nearest_in_cone(shapes, position, bump_cone, body.bump_half_cos, bump_reach).is_some() {
         bits |= 1 << body.bump_bit;
     }
     if stuck {

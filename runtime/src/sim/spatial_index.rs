@@ -2,7 +2,7 @@
 //! rectangle within the influence distance of any point of the cell. A step looks up one cell
 //! and gets a short slice, with no search and no allocation, whatever the size of the map.
 
-use crate::sim::geometry::Point;
+use crate::sim::geometry::{grid_cell, Point};
 use parry2d::bounding_volume::Aabb;
 
 /// The most cells along the arena's longer side: at most a million cells in all.
@@ -75,8 +75,8 @@ impl SpatialIndex {
 
     /// Indices of the statics that can matter to a robot centred at `point`.
     pub(crate) fn near(&self, point: Point) -> &[u32] {
-        let column = ((point.x / self.cell).floor().max(0.0) as usize).min(self.columns - 1);
-        let row = ((point.y / self.cell).floor().max(0.0) as usize).min(self.rows - 1);
+        let column = grid_cell(point.x, self.cell, self.columns);
+        let row = grid_cell(point.y, self.cell, self.rows);
         let cell = row * self.columns + column;
         &self.entries[self.starts[cell] as usize..self.starts[cell + 1] as usize]
     }
