@@ -9,6 +9,7 @@ use crate::html::report::{report_page, ReportReplay, StudySection};
 use crate::inputs::{architecture_of_file, is_bare_name, read_text, setup_error, world_text};
 use crate::output::{check_destinations, print_stdout, write_file};
 use crate::pictures::encode_for_path;
+use crate::study::collect::CollectedRuns;
 use crate::study::execute::{run_jobs, Execution};
 use crate::study::file::{fingerprint, measure_names, Comparison, Expectation, Experiment, Study};
 use crate::study::plots::{learning_curves, CurveSeries, LineStyle};
@@ -305,7 +306,8 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
     let jobs: Vec<(usize, u64)> =
         (0..studies.len()).flat_map(|study| (1..=arguments.seeds as u64).map(move |seed| (study, seed))).collect();
     let execution = Execution { jobs: arguments.jobs, quiet: arguments.quiet, journal: None };
-    let runs = run_jobs(&studies, &jobs, &execution, &AtomicBool::new(false))?;
+    let mut runs = CollectedRuns::new(&studies);
+    run_jobs(&studies, &jobs, &execution, &AtomicBool::new(false), &mut runs)?;
     let summaries = studies
         .iter()
         .map(|study| summarise(study, arguments.seeds, &runs, arguments.holm))

@@ -4,7 +4,8 @@
 use crate::commands::reproduce::reproduced_studies;
 use crate::commands::studies::write_report;
 use crate::commands::studies::{ShardRecord, SHARD_FILE, SHARD_FORMAT};
-use crate::study::execute::read_journal;
+use crate::study::collect::CollectedRuns;
+use crate::study::execute::fold_journal;
 use crate::study::file::load_study;
 use crate::study::robustness::robustness;
 use crate::study::summary::summarise;
@@ -46,7 +47,7 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
     };
     // Every part is a shard's journal with its shard.json beside it; together they must be
     // shards 1 to N of one run, each once.
-    let mut runs = Vec::new();
+    let mut runs = CollectedRuns::new(&studies);
     let mut records: Vec<ShardRecord> = Vec::new();
     for part in &arguments.parts {
         let beside = part.parent().unwrap_or(Path::new(".")).join(SHARD_FILE);
@@ -79,7 +80,13 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
             return Err(format!("{}: shard {}/{} is given twice", part.display(), record.shard, record.of));
         }
         records.push(record);
-        runs.extend(read_journal(part)?);
+        fold_journal(part, &mut |seed_runs| {
+            if studies.iter().any(|study| study.name == seed_runs.study) {
+                runs.add(seed_runs)
+            } else {
+                Err(format!("the parts hold runs of study `{}`, which was not given with --study", seed_runs.study))
+            }
+        })?;
     }
     let expected = records.first().map_or(0, |record| record.of);
     let missing: Vec<String> = (1..=expected)
@@ -92,9 +99,6 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
     let seeds = records.first().map_or(0, |record| record.seeds);
     if records.first().is_some_and(|record| record.holm != arguments.holm) {
         return Err("the shards were run with a different --holm than this merge; give the same".into());
-    }
-    if let Some(unknown) = runs.iter().find(|runs| !studies.iter().any(|study| study.name == runs.study)) {
-        return Err(format!("the parts hold runs of study `{}`, which was not given with --study", unknown.study));
     }
     if std::fs::read_dir(&arguments.out).map(|mut entries| entries.next().is_some()).unwrap_or(false)
         && !arguments.force

@@ -6,7 +6,8 @@ use crate::html::report::{report_page, ReportFigure, ReportReplay, StudySection}
 use crate::output::{print_stdout, write_file};
 use crate::pictures::encode_at;
 use crate::pictures::map::{map_svg, PathColour, TrialView};
-use crate::study::execute::{read_journal, repair_journal, run_jobs, Execution, SeedRuns};
+use crate::study::collect::CollectedRuns;
+use crate::study::execute::{fold_journal, repair_journal, run_jobs, Execution};
 use crate::study::file::Study;
 use crate::study::plots::{bar_chart, learning_curves, Bar, CurveSeries, LineStyle};
 use crate::study::readings::Reading;
@@ -158,12 +159,21 @@ pub fn run_studies(
             crate::say!("resuming: dropped a torn last record ({dropped} bytes) from {}", journal.display());
         }
     }
-    let mut done: Vec<SeedRuns> = if options.resume && journal.exists() { read_journal(&journal)? } else { Vec::new() };
-    let journaled = done.len();
-    let current =
-        |runs: &SeedRuns| studies.iter().any(|study| study.name == runs.study && study.fingerprint == runs.fingerprint);
-    let mut stale: Vec<String> = done.iter().filter(|runs| !current(runs)).map(|runs| runs.study.clone()).collect();
-    done.retain(current);
+    // The journal's records are folded one at a time, never held together.
+    let mut done = CollectedRuns::new(&studies);
+    let (mut journaled, mut stale) = (0, Vec::new());
+    if options.resume && journal.exists() {
+        fold_journal(&journal, &mut |runs| {
+            journaled += 1;
+            let current = studies.iter().any(|study| study.name == runs.study && study.fingerprint == runs.fingerprint);
+            if current {
+                done.add(runs)
+            } else {
+                stale.push(runs.study);
+                Ok(())
+            }
+        })?;
+    }
     if !stale.is_empty() {
         stale.sort();
         stale.dedup();
@@ -178,7 +188,7 @@ pub fn run_studies(
     }
     let jobs: Vec<(usize, u64)> = jobs_for(&studies, options.seeds, options.shard)
         .into_iter()
-        .filter(|(study, seed)| !done.iter().any(|runs| runs.study == studies[*study].name && runs.seed == *seed))
+        .filter(|(study, seed)| !done.has(*study, *seed))
         .collect();
     if options.resume && !done.is_empty() {
         crate::say!("resuming: {} seed runs already finished, {} to go", done.len(), jobs.len());
@@ -190,8 +200,7 @@ pub fn run_studies(
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
     }
     let execution = Execution { jobs: options.jobs, quiet: options.quiet, journal: Some(journal.clone()) };
-    let finished = run_jobs(&studies, &jobs, &execution, &interrupted)?;
-    done.extend(finished);
+    run_jobs(&studies, &jobs, &execution, &interrupted, &mut done)?;
     if interrupted.load(Ordering::SeqCst) {
         let command: Vec<String> = std::env::args().collect();
         crate::say!(

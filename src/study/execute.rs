@@ -3,6 +3,7 @@
 //! Jobs run in parallel; every number depends only on the seed, never on the thread count.
 //! Each finished job is appended to a journal, so that an interrupted study resumes.
 
+use crate::study::collect::CollectedRuns;
 use crate::study::file::Study;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -61,14 +62,16 @@ pub struct Execution {
     pub journal: Option<PathBuf>,
 }
 
-/// Runs the given (study index, seed) jobs. Stops starting new jobs once `interrupted` is set;
-/// returns what finished, in job order.
+/// Runs the given (study index, seed) jobs, folding each finished seed into `collected` (and
+/// the journal) and dropping it, so that memory does not grow with the seeds' curves. Stops
+/// starting new jobs once `interrupted` is set.
 pub fn run_jobs(
     studies: &[Study],
     jobs: &[(usize, u64)],
     execution: &Execution,
     interrupted: &AtomicBool,
-) -> Result<Vec<SeedRuns>, String> {
+    collected: &mut CollectedRuns,
+) -> Result<(), String> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(threads) = execution.jobs {
         builder = builder.num_threads(threads.max(1));
@@ -95,29 +98,31 @@ pub fn run_jobs(
         None => None,
     };
     let journal_error: Mutex<Option<String>> = Mutex::new(None);
-    let results: Vec<Option<SeedRuns>> = pool.install(|| {
-        jobs.par_iter()
-            .map(|(study, seed)| {
-                if interrupted.load(Ordering::SeqCst) {
-                    return None;
+    let fold_error: Mutex<Option<String>> = Mutex::new(None);
+    let collected = Mutex::new(collected);
+    pool.install(|| {
+        jobs.par_iter().for_each(|(study, seed)| {
+            if interrupted.load(Ordering::SeqCst) {
+                return;
+            }
+            let runs = run_seed(&studies[*study], *seed);
+            if let Some(journal) = &journal {
+                let written = serde_json::to_string(&runs).map_err(|error| error.to_string()).and_then(|line| {
+                    // The record and its newline in one write, so that an interruption leaves
+                    // whole lines or a torn last one, never a record glued to the next.
+                    let record = line + "\n";
+                    let mut file = journal.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+                    file.write_all(record.as_bytes()).and_then(|()| file.flush()).map_err(|error| error.to_string())
+                });
+                if let Err(error) = written {
+                    *journal_error.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) = Some(error);
                 }
-                let runs = run_seed(&studies[*study], *seed);
-                if let Some(journal) = &journal {
-                    let written = serde_json::to_string(&runs).map_err(|error| error.to_string()).and_then(|line| {
-                        // The record and its newline in one write, so that an interruption leaves
-                        // whole lines or a torn last one, never a record glued to the next.
-                        let record = line + "\n";
-                        let mut file = journal.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-                        file.write_all(record.as_bytes()).and_then(|()| file.flush()).map_err(|error| error.to_string())
-                    });
-                    if let Err(error) = written {
-                        *journal_error.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) = Some(error);
-                    }
-                }
-                progress.inc(1);
-                Some(runs)
-            })
-            .collect()
+            }
+            if let Err(error) = collected.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).add(runs) {
+                *fold_error.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) = Some(error);
+            }
+            progress.inc(1);
+        })
     });
     progress.finish_and_clear();
     if let Some(journal) = journal {
@@ -130,7 +135,10 @@ pub fn run_jobs(
     if let Some(error) = journal_error.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner()) {
         return Err(format!("cannot write the journal of finished runs: {error}"));
     }
-    Ok(results.into_iter().flatten().collect())
+    if let Some(error) = fold_error.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner()) {
+        return Err(error);
+    }
+    Ok(())
 }
 
 /// Cuts a torn last line (one without its newline, left by a kill or a full disk) off a
@@ -151,27 +159,51 @@ pub fn repair_journal(path: &std::path::Path) -> Result<usize, String> {
     Ok(bytes.len() - keep)
 }
 
-/// Reads a journal or partial file of finished jobs (JSON lines), skipping a torn last line.
-pub fn read_journal(path: &std::path::Path) -> Result<Vec<SeedRuns>, String> {
-    let text = std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
-    parse_journal(path, &text)
+/// Reads a journal or partial file of finished jobs (JSON lines) a record at a time, giving each
+/// to `visit`, and skipping a torn last line. The file is never held whole in memory.
+pub fn fold_journal(
+    path: &std::path::Path,
+    visit: &mut dyn FnMut(SeedRuns) -> Result<(), String>,
+) -> Result<(), String> {
+    let file = std::fs::File::open(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+    fold_records(path, std::io::BufReader::new(file), visit)
 }
 
-/// The records of a journal's text; `path` names it in errors.
-pub fn parse_journal(path: &std::path::Path, text: &str) -> Result<Vec<SeedRuns>, String> {
+/// The records of a journal's text, in order; `path` names it in errors.
+#[cfg(test)]
+fn parse_journal(path: &std::path::Path, text: &str) -> Result<Vec<SeedRuns>, String> {
     let mut runs = Vec::new();
-    let lines: Vec<&str> = text.lines().filter(|line| !line.trim().is_empty()).collect();
-    for (index, line) in lines.iter().enumerate() {
-        match serde_json::from_str::<SeedRuns>(line) {
-            Ok(seed_runs) => runs.push(seed_runs),
-            // An interruption can cut the last line short; every earlier line must be whole.
-            Err(_) if index + 1 == lines.len() => {}
+    fold_records(path, text.as_bytes(), &mut |record| {
+        runs.push(record);
+        Ok(())
+    })?;
+    Ok(runs)
+}
+
+fn fold_records(
+    path: &std::path::Path,
+    reader: impl std::io::BufRead,
+    visit: &mut dyn FnMut(SeedRuns) -> Result<(), String>,
+) -> Result<(), String> {
+    // A line that does not parse is an error only once another line follows it: an interruption
+    // can cut the last line short, and every earlier line must be whole.
+    let mut unreadable: Option<String> = None;
+    for (index, line) in reader.split(b'\n').enumerate() {
+        let line = line.map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+        if line.iter().all(u8::is_ascii_whitespace) {
+            continue;
+        }
+        if let Some(error) = unreadable.take() {
+            return Err(error);
+        }
+        match serde_json::from_slice::<SeedRuns>(&line) {
+            Ok(record) => visit(record)?,
             Err(error) => {
-                return Err(format!("{}:{}: not a record of finished runs: {error}", path.display(), index + 1))
+                unreadable = Some(format!("{}:{}: not a record of finished runs: {error}", path.display(), index + 1))
             }
         }
     }
-    Ok(runs)
+    Ok(())
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 //! [`stats`] computes intervals and verdicts; [`summary`] aggregates runs into the report
 //! data; [`write`] turns that into Markdown, JSON, CSV; [`plots`] draws it.
 
+pub mod collect;
 pub mod execute;
 pub mod file;
 pub mod plots;

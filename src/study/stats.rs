@@ -69,6 +69,22 @@ pub fn estimate(values: &[f64]) -> Estimate {
     Estimate { mean, ci95: [mean - half, mean + half], n, method: IntervalMethod::StudentT }
 }
 
+/// [`estimate`] from the count, sum and sum of squares of the values (each exact, rounded once),
+/// for values that are not kept. The variance is `(squares - sum^2 / n) / (n - 1)`, which loses
+/// digits only when the spread is below a billionth of the mean, where the interval is nil anyway.
+pub fn estimate_from_sums(n: usize, sum: f64, squares: f64) -> Estimate {
+    if n == 0 {
+        return undefined(0);
+    }
+    let mean = sum / n as f64;
+    if n == 1 {
+        return Estimate { mean, ci95: [f64::NAN, f64::NAN], n, method: IntervalMethod::None };
+    }
+    let variance = ((squares - sum * (sum / n as f64)) / (n - 1) as f64).max(0.0);
+    let half = t_quantile(0.95, n - 1) * (variance / n as f64).sqrt();
+    Estimate { mean, ci95: [mean - half, mean + half], n, method: IntervalMethod::StudentT }
+}
+
 /// The mean of a measure's values with the interval its range calls for.
 pub fn estimate_in(values: &[f64], range: Range) -> Estimate {
     if !range.is_bounded() || values.len() < 2 {

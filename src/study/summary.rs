@@ -1,9 +1,9 @@
 //! From runs to results: per experiment and measure, the mean and interval over seeds; each
 //! published figure beside ours; each published comparison with its paired verdict.
 
-use crate::study::execute::SeedRuns;
+use crate::study::collect::{CollectedRuns, StudyRuns};
 use crate::study::file::{comparison_direction, Comparison, Figure, Study};
-use crate::study::stats::{compare, estimate, estimate_in, prediction_interval, Estimate, Judgement, Paired};
+use crate::study::stats::{compare, estimate_in, prediction_interval, Estimate, Judgement, Paired};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use subsume_runtime::run::measure_info::{measure_info, Range};
@@ -65,16 +65,6 @@ pub struct ComparisonResult {
     pub b_values: Vec<f64>,
 }
 
-/// Values of one measure of one experiment, by seed (seeds where it is undefined are absent).
-fn values_by_seed(runs: &[&SeedRuns], experiment: &str, measure: &str) -> BTreeMap<u64, f64> {
-    runs.iter()
-        .filter_map(|seed_runs| {
-            let run = seed_runs.runs.iter().find(|run| run.experiment == experiment)?;
-            run.measures.get(measure).map(|value| (seed_runs.seed, *value))
-        })
-        .collect()
-}
-
 /// The range of a measure's values, by its full name (unbounded when unknown).
 fn range_of(measure: &str) -> Range {
     measure_info(measure).map_or(Range::Unbounded, |(info, _)| info.range)
@@ -89,16 +79,17 @@ fn clamp_to(measure: &str, low: f64, high: f64) -> [f64; 2] {
 
 /// Summarises one study from its seeds' runs. Every seed `1..=seeds` must be present once.
 /// With `holm`, the study's comparisons are one family under Holm's correction.
-pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns], holm: bool) -> Result<StudySummary, String> {
-    let mut runs: Vec<&SeedRuns> = all_runs.iter().filter(|runs| runs.study == study.name).collect();
-    if let Some(stale) = runs.iter().find(|runs| runs.fingerprint != study.fingerprint) {
+pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: bool) -> Result<StudySummary, String> {
+    let empty = StudyRuns::default();
+    let runs = collected.study(&study.name).unwrap_or(&empty);
+    if let Some(stale) = runs.stale_seed {
         return Err(format!(
-            "the runs of seed {} of study `{}` were made with another version of the study or its files",
-            stale.seed, study.name
+            "the runs of seed {stale} of study `{}` were made with another version of the study or its files",
+            study.name
         ));
     }
-    runs.sort_by_key(|runs| runs.seed);
-    let found: Vec<u64> = runs.iter().map(|runs| runs.seed).collect();
+    let mut found: Vec<u64> = runs.seeds.clone();
+    found.sort_unstable();
     let expected: Vec<u64> = (1..=seeds as u64).collect();
     if found != expected {
         let missing: Vec<String> = expected.iter().filter(|seed| !found.contains(seed)).map(u64::to_string).collect();
@@ -112,35 +103,18 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns], holm: bool)
     }
     let mut experiments = BTreeMap::new();
     for experiment in &study.experiments {
-        let mut names: Vec<String> = runs
-            .iter()
-            .flat_map(|seed_runs| seed_runs.runs.iter().filter(|run| run.experiment == experiment.id))
-            .flat_map(|run| run.measures.keys().cloned())
-            .collect();
-        names.sort();
-        names.dedup();
-        let measures = names
-            .iter()
+        let measures = runs
+            .measure_names(&experiment.id)
+            .into_iter()
             .map(|name| {
-                let values: Vec<f64> = values_by_seed(&runs, &experiment.id, name).into_values().collect();
-                (name.clone(), estimate_in(&values, range_of(name)))
+                let values: Vec<f64> = runs.values_by_seed(&experiment.id, &name).into_values().collect();
+                let estimate = estimate_in(&values, range_of(&name));
+                (name, estimate)
             })
             .collect();
         let mut curves = BTreeMap::new();
         for behavior in &experiment.setup.plan().behaviors {
-            let series: Vec<&Vec<Option<f64>>> = runs
-                .iter()
-                .filter_map(|seed_runs| seed_runs.runs.iter().find(|run| run.experiment == experiment.id))
-                .filter_map(|run| run.curves.get(&behavior.name))
-                .collect();
-            let points = series.iter().map(|points| points.len()).max().unwrap_or(0);
-            let curve = (0..points)
-                .map(|point| {
-                    let values: Vec<f64> =
-                        series.iter().filter_map(|points| points.get(point).copied().flatten()).collect();
-                    (!values.is_empty()).then(|| estimate(&values))
-                })
-                .collect();
+            let curve = runs.curve(&experiment.id, &behavior.name).unwrap_or_default();
             curves.insert(behavior.name.clone(), curve);
         }
         experiments.insert(
@@ -165,7 +139,7 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns], holm: bool)
                 .get(&figure.experiment)
                 .and_then(|summary: &ExperimentSummary| summary.measures.get(&figure.measure))
                 .copied();
-            let values: Vec<f64> = values_by_seed(&runs, &figure.experiment, &figure.measure).into_values().collect();
+            let values: Vec<f64> = runs.values_by_seed(&figure.experiment, &figure.measure).into_values().collect();
             let prediction95 = prediction_interval(&values).map(|[low, high]| clamp_to(&figure.measure, low, high));
             FigureResult {
                 figure: figure.clone(),
@@ -182,11 +156,11 @@ pub fn summarise(study: &Study, seeds: usize, all_runs: &[SeedRuns], holm: bool)
         .iter()
         .map(|comparison| {
             let compared = |experiment: &str| {
-                let values = values_by_seed(&runs, experiment, &comparison.measure);
+                let values = runs.values_by_seed(experiment, &comparison.measure);
                 match &comparison.relative_to {
                     None => values,
                     Some(relative) => {
-                        let base = values_by_seed(&runs, experiment, relative);
+                        let base = runs.values_by_seed(experiment, relative);
                         values.into_iter().filter_map(|(seed, x)| base.get(&seed).map(|y| (seed, x - y))).collect()
                     }
                 }
