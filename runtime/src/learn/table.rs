@@ -1,7 +1,7 @@
 //! Learning tables: Q(key, action), zero until written, in dense or sparse storage with the same
 //! results. Each table also remembers which entries have ever changed, for the measures.
 
-use std::collections::BTreeMap;
+use rustc_hash::FxHashMap;
 
 /// The most actions a robot may have; rows are fixed-size so that no write allocates (dense).
 pub(crate) const MAX_ACTIONS: usize = 8;
@@ -12,8 +12,10 @@ pub(crate) type Row = [f32; MAX_ACTIONS];
 pub(crate) enum QTable {
     /// One row per key, allocated up front: `keys * actions` values.
     Dense { actions: usize, values: Vec<f32>, changed: Vec<u64> },
-    /// A row only once written, like [M97]'s B+ tree; reads of other keys give zero.
-    Sparse { actions: usize, rows: BTreeMap<u32, (Row, u8)> },
+    /// A row only once written, like [M97]'s B+ tree; reads of other keys give zero. A hash map
+    /// (rustc's fast hash: keys are table keys, not input an attacker chooses), since nothing
+    /// walks the rows in key order but a table file, which sorts them.
+    Sparse { actions: usize, rows: FxHashMap<u32, (Row, u8)> },
 }
 
 impl QTable {
@@ -22,7 +24,7 @@ impl QTable {
     }
 
     pub(crate) fn sparse(actions: usize) -> QTable {
-        QTable::Sparse { actions, rows: BTreeMap::new() }
+        QTable::Sparse { actions, rows: FxHashMap::default() }
     }
 
     pub(crate) fn actions(&self) -> usize {
@@ -61,15 +63,25 @@ impl QTable {
                     changed[index / 64] |= 1 << (index % 64);
                 }
             }
-            QTable::Sparse { rows, .. } => {
-                let current = rows.get(&key).map_or(0.0, |(row, _)| row[action]);
-                let new = current + rate * (target - current);
-                if new != current {
-                    let entry = rows.entry(key).or_insert(([0.0; MAX_ACTIONS], 0));
-                    entry.0[action] = new;
-                    entry.1 |= 1 << action;
+            QTable::Sparse { rows, .. } => match rows.get_mut(&key) {
+                Some((row, marks)) => {
+                    let current = row[action];
+                    let new = current + rate * (target - current);
+                    if new != current {
+                        row[action] = new;
+                        *marks |= 1 << action;
+                    }
                 }
-            }
+                None => {
+                    let current = 0.0;
+                    let new = current + rate * (target - current);
+                    if new != current {
+                        let mut row = [0.0; MAX_ACTIONS];
+                        row[action] = new;
+                        rows.insert(key, (row, 1 << action));
+                    }
+                }
+            },
         }
     }
 
@@ -130,11 +142,15 @@ impl QTable {
                 .filter(|(_, row)| row.iter().any(|value| *value != 0.0))
                 .map(|(key, row)| (key as u32, row.to_vec()))
                 .collect(),
-            QTable::Sparse { rows, .. } => rows
-                .iter()
-                .filter(|(_, (row, _))| row[..actions].iter().any(|value| *value != 0.0))
-                .map(|(key, (row, _))| (*key, row[..actions].to_vec()))
-                .collect(),
+            QTable::Sparse { rows, .. } => {
+                let mut nonzero: Vec<(u32, Vec<f32>)> = rows
+                    .iter()
+                    .filter(|(_, (row, _))| row[..actions].iter().any(|value| *value != 0.0))
+                    .map(|(key, (row, _))| (*key, row[..actions].to_vec()))
+                    .collect();
+                nonzero.sort_unstable_by_key(|(key, _)| *key);
+                nonzero
+            }
         }
     }
 
