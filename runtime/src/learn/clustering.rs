@@ -25,6 +25,8 @@ pub(crate) struct Clustering {
     latest: Cell<Option<(u32, Row, u8)>>,
     /// Scratch space for one update's memberships, kept so that an update allocates nothing.
     memberships: Vec<f32>,
+    /// Per action, its clusters' factors by bit (derived; see `FactorColumns`).
+    columns: Vec<FactorColumns>,
 }
 
 impl PartialEq for Clustering {
@@ -47,6 +49,61 @@ pub(crate) struct Cluster {
     prefix: Vec<f32>,
 }
 
+/// One action's clusters' factors for the bits after the prefix, laid out bit by bit across the
+/// clusters (`off[bit][cluster]` is `1 - p`, `on[bit][cluster]` is `p`): a state selects one row
+/// per bit for every cluster alike, so the memberships of all clusters are multiplied a row at
+/// a time, several clusters per instruction, each cluster's product still taken in bit order.
+/// Derived from the clusters' probabilities and kept in step with every change of them.
+#[derive(Debug, Clone, Default)]
+struct FactorColumns {
+    off: Vec<Vec<f32>>,
+    on: Vec<Vec<f32>>,
+}
+
+impl FactorColumns {
+    fn new(rest_bits: usize) -> FactorColumns {
+        FactorColumns { off: vec![Vec::new(); rest_bits], on: vec![Vec::new(); rest_bits] }
+    }
+
+    fn of(clusters: &[Cluster], rest_bits: usize) -> FactorColumns {
+        let mut columns = FactorColumns::new(rest_bits);
+        for cluster in clusters {
+            columns.push(cluster);
+        }
+        columns
+    }
+
+    /// The factors of the probabilities after the prefix.
+    fn rest(cluster: &Cluster) -> &[f32] {
+        &cluster.probabilities[cluster.probabilities.len().min(PREFIX_BITS)..]
+    }
+
+    fn push(&mut self, cluster: &Cluster) {
+        for ((off, on), &p) in self.off.iter_mut().zip(&mut self.on).zip(FactorColumns::rest(cluster)) {
+            off.push(1.0 - p);
+            on.push(p);
+        }
+    }
+
+    fn set(&mut self, index: usize, cluster: &Cluster) {
+        for ((off, on), &p) in self.off.iter_mut().zip(&mut self.on).zip(FactorColumns::rest(cluster)) {
+            off[index] = 1.0 - p;
+            on[index] = p;
+        }
+    }
+
+    fn remove(&mut self, index: usize) {
+        for (off, on) in self.off.iter_mut().zip(&mut self.on) {
+            off.remove(index);
+            on.remove(index);
+        }
+    }
+}
+
+/// How many memberships are computed together, on the stack (every cluster of an action when
+/// it has at most `MAX_CLUSTERS`, as a learner's always has).
+const MEMBERSHIP_CHUNK: usize = MAX_CLUSTERS;
+
 /// How many leading bits `Cluster::prefix` covers (256 entries).
 const PREFIX_BITS: usize = 8;
 
@@ -60,13 +117,22 @@ impl Cluster {
     /// Recomputes the prefix products from the probabilities.
     fn refresh(&mut self) {
         let bits = self.probabilities.len().min(PREFIX_BITS);
+        // Doubling, bit by bit: the products over the first k + 1 bits are those over the first
+        // k times bit k's factor, the very multiplications of the fold from 1.0 in bit order,
+        // in 510 multiplications instead of 2,048.
         self.prefix.clear();
-        self.prefix.extend((0..1u32 << bits).map(|setting| {
-            (0..bits).fold(1.0f32, |product, bit| {
-                let p = self.probabilities[bit];
-                product * if setting & (1 << bit) != 0 { p } else { 1.0 - p }
-            })
-        }));
+        self.prefix.reserve_exact(1 << bits);
+        self.prefix.push(1.0);
+        for bit in 0..bits {
+            let p = self.probabilities[bit];
+            let half = self.prefix.len();
+            for setting in 0..half {
+                let product = self.prefix[setting];
+                self.prefix[setting] = product * (1.0 - p);
+                self.prefix.push(product * p);
+            }
+            debug_assert_eq!(self.prefix.len(), 2 * half);
+        }
     }
 }
 
@@ -89,6 +155,7 @@ impl Clustering {
             created: 0,
             latest: Cell::new(None),
             memberships: Vec::new(),
+            columns: vec![FactorColumns::new(bits.saturating_sub(PREFIX_BITS)); actions],
         }
     }
 
@@ -99,11 +166,14 @@ impl Clustering {
     /// Replaces an action's clusters, as loaded from a table file.
     pub(crate) fn set_clusters(&mut self, action: usize, clusters: Vec<Cluster>) {
         self.forget_latest(action);
+        self.columns[action] = FactorColumns::of(&clusters, self.bits.saturating_sub(PREFIX_BITS));
         self.clusters[action] = clusters;
     }
 
-    /// P(state in cluster): the product of p or 1 - p over the bits.
-    pub(crate) fn membership(&self, cluster: &Cluster, state: u32) -> f32 {
+    /// P(state in cluster): the product of p or 1 - p over the bits, in bit order. The one
+    /// cluster at a time form of `for_each_membership`, which the tests hold it to.
+    #[cfg(test)]
+    fn membership(&self, cluster: &Cluster, state: u32) -> f32 {
         let first = self.bits.min(PREFIX_BITS);
         let start = cluster.prefix[(state & ((1 << first) - 1)) as usize];
         cluster.probabilities[first..].iter().enumerate().fold(start, |product, (offset, &p)| {
@@ -111,14 +181,39 @@ impl Clustering {
         })
     }
 
+    /// Calls `visit(index, P(state in cluster))` for every cluster of `action`, in order.
+    fn for_each_membership(&self, state: u32, action: usize, mut visit: impl FnMut(usize, f32)) {
+        let clusters = &self.clusters[action];
+        let columns = &self.columns[action];
+        let first = self.bits.min(PREFIX_BITS);
+        let low = (state & ((1 << first) - 1)) as usize;
+        let mut chunk = [0.0f32; MEMBERSHIP_CHUNK];
+        for start in (0..clusters.len()).step_by(MEMBERSHIP_CHUNK) {
+            let end = (start + MEMBERSHIP_CHUNK).min(clusters.len());
+            let products = &mut chunk[..end - start];
+            for (product, cluster) in products.iter_mut().zip(&clusters[start..end]) {
+                *product = cluster.prefix[low];
+            }
+            for bit in first..self.bits {
+                let row = if state & (1 << bit) != 0 { &columns.on[bit - first] } else { &columns.off[bit - first] };
+                for (product, factor) in products.iter_mut().zip(&row[start..end]) {
+                    *product *= factor;
+                }
+            }
+            for (offset, product) in products.iter().enumerate() {
+                visit(start + offset, *product);
+            }
+        }
+    }
+
     /// Q(state, a) = sum of P(s in c) Q(c) over a's clusters, over the sum of P(s in c).
     pub(crate) fn value(&self, state: u32, action: usize) -> f32 {
         let (mut weighted, mut total) = (0.0f32, 0.0f32);
-        for cluster in &self.clusters[action] {
-            let membership = self.membership(cluster, state);
-            weighted += membership * cluster.value;
+        let clusters = &self.clusters[action];
+        self.for_each_membership(state, action, |index, membership| {
+            weighted += membership * clusters[index].value;
             total += membership;
-        }
+        });
         if total > 0.0 {
             weighted / total
         } else {
@@ -159,12 +254,12 @@ impl Clustering {
         let mut memberships = std::mem::take(&mut self.memberships);
         memberships.clear();
         let (mut weighted, mut total) = (0.0f32, 0.0f32);
-        for cluster in &self.clusters[action] {
-            let membership = self.membership(cluster, state);
-            weighted += membership * cluster.value;
+        let clusters = &self.clusters[action];
+        self.for_each_membership(state, action, |index, membership| {
+            weighted += membership * clusters[index].value;
             total += membership;
             memberships.push(membership);
-        }
+        });
         let estimate = if total > 0.0 { weighted / total } else { 0.0 };
         let updated = estimate + beta * (target - estimate);
         let mut best: Option<(usize, f32)> = None;
@@ -190,12 +285,15 @@ impl Clustering {
                 cluster.refresh();
                 cluster.value += beta * (target - cluster.value);
                 cluster.count += 1.0;
+                self.columns[action].set(index, cluster);
                 index
             }
             None => {
                 let probabilities =
                     (0..self.bits).map(|bit| if state & (1 << bit) != 0 { 1.0 - FLOOR } else { FLOOR }).collect();
-                self.clusters[action].push(Cluster::new(probabilities, updated, 1.0));
+                let cluster = Cluster::new(probabilities, updated, 1.0);
+                self.columns[action].push(&cluster);
+                self.clusters[action].push(cluster);
                 self.created += 1;
                 self.clusters[action].len() - 1
             }
@@ -218,6 +316,7 @@ impl Clustering {
                 || a.probabilities.iter().zip(&b.probabilities).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt();
             if (a.value - b.value).abs() < self.delta && distance() < self.rho {
                 let absorbed = self.clusters[action].remove(other);
+                self.columns[action].remove(other);
                 if other < index {
                     index -= 1;
                 }
@@ -229,6 +328,7 @@ impl Clustering {
                 kept.refresh();
                 kept.value = (kept.value * kept.count + absorbed.value * absorbed.count) / total;
                 kept.count = total;
+                self.columns[action].set(index, kept);
                 other = 0;
             } else {
                 other += 1;
@@ -261,6 +361,39 @@ mod tests {
                 assert_eq!(clustering.membership(&cluster, state).to_bits(), whole.to_bits());
             }
         }
+    }
+
+    #[test]
+    fn memberships_by_columns_equal_each_clusters_own_product_through_changes() {
+        let mut clustering = Clustering::new(18, 2, 0.01, 0.5, 0.3);
+        let mut seed = 777u32;
+        let mut next = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            seed
+        };
+        for round in 0..3000 {
+            let (state, action) = (next() & ((1 << 18) - 1), (next() % 2) as usize);
+            clustering.learn(state, action, (next() % 100) as f32 / 50.0 - 1.0, 0.5);
+            if round % 100 == 99 {
+                let kept = clustering.clusters[1].clone();
+                clustering.set_clusters(1, kept);
+            }
+            let probe = next() & ((1 << 18) - 1);
+            for action in 0..2 {
+                let mut found = Vec::new();
+                clustering.for_each_membership(probe, action, |index, membership| found.push((index, membership)));
+                let expected: Vec<(usize, f32)> = clustering.clusters[action]
+                    .iter()
+                    .enumerate()
+                    .map(|(index, cluster)| (index, clustering.membership(cluster, probe)))
+                    .collect();
+                assert_eq!(found.len(), expected.len());
+                for ((index, ours), (_, theirs)) in found.iter().zip(&expected) {
+                    assert_eq!(ours.to_bits(), theirs.to_bits(), "cluster {index} of action {action}");
+                }
+            }
+        }
+        assert!(clustering.created > 10, "the test should make and merge clusters");
     }
 
     #[test]
