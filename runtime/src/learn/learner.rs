@@ -315,43 +315,30 @@ impl Learner {
                 if !spread {
                     return;
                 }
-                let updated = &self.updated;
                 // With `spread = existing` the bitset is allocated, and only marked keys take the spread.
-                let admits = |neighbour: u32| {
-                    updated.is_empty()
-                        || updated.get(neighbour as usize / 64).is_some_and(|word| word & (1 << (neighbour % 64)) != 0)
-                };
-                // The neighbours are gathered first and nudged in one call, in the same order.
-                let mut gathered = [0u32; SPREAD_BATCH];
-                let mut count = 0;
-                let mut nudge = |neighbour: u32, table: &mut QTable| {
-                    if admits(neighbour) {
-                        gathered[count] = neighbour;
-                        count += 1;
-                        if count == SPREAD_BATCH {
-                            table.nudge_each(&gathered, transition.action, target, beta);
-                            count = 0;
-                        }
-                    }
-                };
+                let (updated, action) = (&self.updated, transition.action);
                 match keying {
                     Keying::Dense { radius: 1 } => {
-                        for neighbour in codec.hamming_one_keys(key) {
-                            nudge(*neighbour, table);
-                        }
-                    }
-                    Keying::Dense { radius } => {
-                        codec.for_each_hamming_neighbour(transition.state, *radius, &mut |_, neighbour| {
-                            nudge(neighbour, table)
-                        });
+                        table.nudge_each(codec.hamming_one_keys(key), updated, action, target, beta);
                     }
                     Keying::Reduced { neighbours } => {
-                        for neighbour in &neighbours[key as usize] {
-                            nudge(*neighbour, table);
-                        }
+                        table.nudge_each(&neighbours[key as usize], updated, action, target, beta);
+                    }
+                    Keying::Dense { radius } => {
+                        // Wider radii are enumerated, and nudged in batches, in the same order.
+                        let mut gathered = [0u32; SPREAD_BATCH];
+                        let mut count = 0;
+                        codec.for_each_hamming_neighbour(transition.state, *radius, &mut |_, neighbour| {
+                            gathered[count] = neighbour;
+                            count += 1;
+                            if count == SPREAD_BATCH {
+                                table.nudge_each(&gathered, updated, action, target, beta);
+                                count = 0;
+                            }
+                        });
+                        table.nudge_each(&gathered[..count], updated, action, target, beta);
                     }
                 }
-                table.nudge_each(&gathered[..count], transition.action, target, beta);
             }
             Model::Clusters(clusters) => clusters.learn(transition.state, transition.action, target, beta),
         }
@@ -366,8 +353,7 @@ impl Learner {
     }
 }
 
-/// How many spread keys are gathered before they are nudged together: more than a state's
-/// Hamming(1) neighbours (18 for OBELIX), so that one call usually takes them all.
+/// How many keys of a wider Hamming spread are gathered before they are nudged together.
 const SPREAD_BATCH: usize = 32;
 
 fn key_of(codec: &StateCodec, keying: &Keying, state: u32) -> Option<u32> {

@@ -85,12 +85,16 @@ impl QTable {
         }
     }
 
-    /// [`QTable::nudge`] of one action in each of `keys`, in their order, with the storage
-    /// looked at once: the spread nudges a dozen or more keys per update.
-    pub(crate) fn nudge_each(&mut self, keys: &[u32], action: usize, target: f32, rate: f32) {
+    /// [`QTable::nudge`] of one action in each of `keys` that `admitted` marks (a bitset over
+    /// keys; every key when it is empty), in their order, with the storage looked at once: the
+    /// spread nudges a dozen or more keys per update.
+    pub(crate) fn nudge_each(&mut self, keys: &[u32], admitted: &[u64], action: usize, target: f32, rate: f32) {
+        let admits = |key: u32| {
+            admitted.is_empty() || admitted.get(key as usize / 64).is_some_and(|word| word & (1 << (key % 64)) != 0)
+        };
         match self {
             QTable::Dense { actions, values, changed } => {
-                for key in keys {
+                for key in keys.iter().filter(|key| admits(**key)) {
                     let index = *key as usize * *actions + action;
                     let Some(value) = values.get_mut(index) else { continue };
                     let new = *value + rate * (target - *value);
@@ -101,7 +105,7 @@ impl QTable {
                 }
             }
             QTable::Sparse { .. } => {
-                for key in keys {
+                for key in keys.iter().filter(|key| admits(**key)) {
                     self.nudge(*key, action, target, rate);
                 }
             }
