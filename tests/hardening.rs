@@ -137,7 +137,16 @@ fn a_torn_journal_line_is_dropped_and_reported_on_resume() {
     let output = run("4", true);
     assert!(output.status.success(), "{}", text(&output));
     let lines = std::fs::read_to_string(&journal).unwrap();
-    assert_eq!(lines.lines().count(), 4, "{lines}");
+    // Each record holds a batch of seeds; together they hold seeds 1 to 4 once each.
+    let mut seeds: Vec<u64> = lines
+        .lines()
+        .flat_map(|line| {
+            let record: serde_json::Value = serde_json::from_str(line).unwrap();
+            record["seeds"].as_array().unwrap().iter().map(|seed| seed.as_u64().unwrap()).collect::<Vec<_>>()
+        })
+        .collect();
+    seeds.sort_unstable();
+    assert_eq!(seeds, [1, 2, 3, 4], "{lines}");
     assert!(lines.ends_with('\n'));
     // An edited study does not reuse the runs of the old one, and says so.
     std::fs::write(&study, small_study().replacen("steps = ", "steps = 1", 1)).unwrap();

@@ -80,11 +80,11 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
             return Err(format!("{}: shard {}/{} is given twice", part.display(), record.shard, record.of));
         }
         records.push(record);
-        fold_journal(part, &mut |seed_runs| {
-            if studies.iter().any(|study| study.name == seed_runs.study) {
-                runs.add(seed_runs)
+        fold_journal(part, &mut |batch| {
+            if studies.iter().any(|study| study.name == batch.study) {
+                runs.add(&batch)
             } else {
-                Err(format!("the parts hold runs of study `{}`, which was not given with --study", seed_runs.study))
+                Err(format!("the parts hold runs of study `{}`, which was not given with --study", batch.study))
             }
         })?;
     }

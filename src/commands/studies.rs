@@ -164,10 +164,10 @@ pub fn run_studies(
     let (mut journaled, mut stale) = (0, Vec::new());
     if options.resume && journal.exists() {
         fold_journal(&journal, &mut |runs| {
-            journaled += 1;
+            journaled += runs.seeds.len();
             let current = studies.iter().any(|study| study.name == runs.study && study.fingerprint == runs.fingerprint);
             if current {
-                done.add(runs)
+                done.add(&runs)
             } else {
                 stale.push(runs.study);
                 Ok(())

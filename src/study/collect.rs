@@ -3,14 +3,15 @@
 //! paired tests and bootstrap intervals need them by seed, and the report lists them), while
 //! its curves are added into exact sums per sample point and then dropped.
 //!
-//! The sums are exact (`fsum`, Shewchuk's partials) and rounded once when read, so a curve's
+//! The sums are exact (`exact_sum`, Shewchuk's partials) and rounded once when read, so a curve's
 //! mean is the correctly rounded mean of its seeds' values, whatever the order in which seeds
 //! finish, the number of threads, or how the seeds were split into shards.
 
+use crate::study::exact_sum::ExactSum;
 use crate::study::execute::SeedRuns;
 use crate::study::file::Study;
 use crate::study::stats::{estimate_from_sums, Estimate};
-use fsum::FSum;
+use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashSet};
 
 /// Every seed run of a set of studies, folded as it arrives.
@@ -32,18 +33,127 @@ pub struct StudyRuns {
     pub stale_seed: Option<u64>,
     /// Per experiment and measure, each seed's value (in arrival order).
     measures: BTreeMap<String, BTreeMap<String, Vec<(u64, f64)>>>,
-    /// Per experiment and behavior, the learning curve's sums at each sample point.
-    curves: BTreeMap<String, BTreeMap<String, Vec<PointSums>>>,
+    curves: CurveSums,
 }
 
+/// Some seeds of one study, as a journal keeps them: per experiment and measure, each seed's
+/// value (a column in the order of `seeds`, so a measure's name is written once per batch),
+/// and the exact sums of their learning curves (a curve point costs the journal its partials
+/// once per batch, not its value once per seed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeedBatch {
+    pub study: String,
+    pub fingerprint: String,
+    pub seeds: Vec<u64>,
+    /// `None` where a seed has no value of the measure (it was undefined in its run).
+    pub measures: BTreeMap<String, BTreeMap<String, Vec<Option<f64>>>>,
+    pub curves: CurveSums,
+}
+
+/// Per experiment and behavior, a learning curve's sums at each sample point.
+pub type CurveSums = BTreeMap<String, BTreeMap<String, Vec<PointSums>>>;
+
 /// The seeds' values at one point of a learning curve, summed exactly.
-#[derive(Debug, Clone, Default)]
-struct PointSums {
-    count: usize,
-    sum: FSum,
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointSums {
+    count: u64,
+    sum: ExactSum,
     /// The squares, each added as its rounded product and that product's exact error (a fused
     /// multiply-add), so that the sum of squares is exact too.
-    squares: FSum,
+    squares: ExactSum,
+}
+
+impl SeedBatch {
+    /// A batch of one seed's runs.
+    pub fn of(runs: SeedRuns) -> SeedBatch {
+        let mut curves = CurveSums::new();
+        let mut measures: BTreeMap<String, BTreeMap<String, Vec<Option<f64>>>> = BTreeMap::new();
+        for run in runs.runs {
+            let experiment = curves.entry(run.experiment.clone()).or_default();
+            for (behavior, points) in run.curves {
+                let sums = experiment.entry(behavior).or_default();
+                sums.resize_with(points.len(), PointSums::default);
+                for (sums, value) in sums.iter_mut().zip(points) {
+                    if let Some(value) = value {
+                        sums.add(value);
+                    }
+                }
+            }
+            let columns = run.measures.into_iter().map(|(name, value)| (name, vec![Some(value)])).collect();
+            measures.insert(run.experiment, columns);
+        }
+        SeedBatch { study: runs.study, fingerprint: runs.fingerprint, seeds: vec![runs.seed], measures, curves }
+    }
+
+    /// Takes in another batch of the same study and fingerprint.
+    pub fn absorb(&mut self, other: SeedBatch) {
+        let (before, added) = (self.seeds.len(), other.seeds.len());
+        for (experiment, columns) in other.measures {
+            let into = self.measures.entry(experiment).or_default();
+            for (name, values) in columns {
+                into.entry(name).or_insert_with(|| vec![None; before]).extend(values);
+            }
+        }
+        // A measure the other batch lacks is undefined for its seeds.
+        for column in self.measures.values_mut().flat_map(BTreeMap::values_mut) {
+            column.resize(before + added, None);
+        }
+        self.seeds.extend(other.seeds);
+        add_curves(&mut self.curves, &other.curves);
+    }
+
+    /// Why a batch read from a file cannot be used, if it cannot: every column as long as the
+    /// seeds, every number finite.
+    pub fn problem(&self) -> Option<String> {
+        let mut columns = self.measures.values().flat_map(BTreeMap::values);
+        if columns.clone().any(|column| column.len() != self.seeds.len()) {
+            return Some(format!(
+                "a measure does not have one value (or null) for each of the {} seeds",
+                self.seeds.len()
+            ));
+        }
+        if columns.any(|column| column.iter().flatten().any(|value| !value.is_finite())) {
+            return Some("a measure is not a finite number".into());
+        }
+        let sums = self.curves.values().flat_map(BTreeMap::values).flatten();
+        if sums.clone().any(|point| !point.sum.is_finite() || !point.squares.is_finite()) {
+            return Some("a learning curve's sum is not finite".into());
+        }
+        None
+    }
+}
+
+impl PointSums {
+    fn add(&mut self, value: f64) {
+        self.count += 1;
+        self.sum.add(value);
+        let square = value * value;
+        self.squares.add(square);
+        self.squares.add(value.mul_add(value, -square));
+    }
+
+    fn add_sums(&mut self, other: &PointSums) {
+        self.count += other.count;
+        self.sum.add_sum(&other.sum);
+        self.squares.add_sum(&other.squares);
+    }
+}
+
+fn add_curves(into: &mut CurveSums, from: &CurveSums) {
+    for (experiment, behaviors) in from {
+        let experiment = into.entry(experiment.clone()).or_default();
+        for (behavior, points) in behaviors {
+            let sums = experiment.entry(behavior.clone()).or_default();
+            if sums.len() < points.len() {
+                sums.resize_with(points.len(), PointSums::default);
+            }
+            for (sums, other) in sums.iter_mut().zip(points) {
+                sums.add_sums(other);
+            }
+        }
+    }
 }
 
 impl CollectedRuns {
@@ -61,13 +171,15 @@ impl CollectedRuns {
         }
     }
 
-    /// Folds one seed's runs in; refuses runs of a study that is not one of these.
-    pub fn add(&mut self, runs: SeedRuns) -> Result<(), String> {
-        let Some(index) = self.studies.iter().position(|study| study.name == runs.study) else {
-            return Err(format!("the runs of study `{}` belong to none of the studies given", runs.study));
+    /// Folds a batch of seeds in; refuses runs of a study that is not one of these.
+    pub fn add(&mut self, batch: &SeedBatch) -> Result<(), String> {
+        let Some(index) = self.studies.iter().position(|study| study.name == batch.study) else {
+            return Err(format!("the runs of study `{}` belong to none of the studies given", batch.study));
         };
-        self.finished.insert((index, runs.seed));
-        self.studies[index].add(runs);
+        for seed in &batch.seeds {
+            self.finished.insert((index, *seed));
+        }
+        self.studies[index].add(batch);
         Ok(())
     }
 
@@ -92,33 +204,22 @@ impl CollectedRuns {
 }
 
 impl StudyRuns {
-    fn add(&mut self, runs: SeedRuns) {
-        if runs.fingerprint != self.fingerprint {
-            self.stale_seed.get_or_insert(runs.seed);
-        }
-        self.seeds.push(runs.seed);
-        for run in runs.runs {
-            let measures = self.measures.entry(run.experiment.clone()).or_default();
-            for (name, value) in run.measures {
-                measures.entry(name).or_default().push((runs.seed, value));
-            }
-            let curves = self.curves.entry(run.experiment).or_default();
-            for (behavior, points) in run.curves {
-                let sums = curves.entry(behavior).or_default();
-                if sums.len() < points.len() {
-                    sums.resize_with(points.len(), PointSums::default);
-                }
-                for (sums, value) in sums.iter_mut().zip(points) {
-                    if let Some(value) = value {
-                        sums.count += 1;
-                        sums.sum.add(value);
-                        let square = value * value;
-                        sums.squares.add(square);
-                        sums.squares.add(value.mul_add(value, -square));
-                    }
-                }
+    fn add(&mut self, batch: &SeedBatch) {
+        if batch.fingerprint != self.fingerprint {
+            if let Some(seed) = batch.seeds.first() {
+                self.stale_seed.get_or_insert(*seed);
             }
         }
+        self.seeds.extend(&batch.seeds);
+        for (experiment, columns) in &batch.measures {
+            let into = self.measures.entry(experiment.clone()).or_default();
+            for (name, values) in columns {
+                let values =
+                    batch.seeds.iter().zip(values).filter_map(|(seed, value)| value.map(|value| (*seed, value)));
+                into.entry(name.clone()).or_default().extend(values);
+            }
+        }
+        add_curves(&mut self.curves, &batch.curves);
     }
 
     /// The names of the measures of one experiment, in order.
@@ -143,7 +244,8 @@ impl StudyRuns {
             points
                 .iter()
                 .map(|sums| {
-                    (sums.count > 0).then(|| estimate_from_sums(sums.count, sums.sum.value(), sums.squares.value()))
+                    (sums.count > 0)
+                        .then(|| estimate_from_sums(sums.count as usize, sums.sum.value(), sums.squares.value()))
                 })
                 .collect(),
         )
@@ -172,7 +274,7 @@ mod tests {
     fn study_runs(order: &[u64], curves: &dyn Fn(u64) -> Vec<Option<f64>>) -> StudyRuns {
         let mut runs = StudyRuns { name: "s".into(), fingerprint: "f".into(), ..StudyRuns::default() };
         for seed in order {
-            runs.add(seed_runs(*seed, curves(*seed)));
+            runs.add(&SeedBatch::of(seed_runs(*seed, curves(*seed))));
         }
         runs
     }
@@ -192,6 +294,24 @@ mod tests {
             assert!((here.mean - two_pass.mean).abs() <= 1e-12 * two_pass.mean.abs().max(1.0));
             assert!((here.ci95[1] - two_pass.ci95[1]).abs() <= 1e-9 * two_pass.ci95[1].abs().max(1.0));
         }
+    }
+
+    #[test]
+    fn batches_give_the_curves_and_measures_of_seeds_folded_one_by_one() {
+        let curve = |seed: u64| (0..30).map(|point| Some(1.0 / (seed as f64 + point as f64 + 0.3))).collect();
+        let one_by_one = study_runs(&(1..=20).collect::<Vec<_>>(), &curve);
+        let mut batched = StudyRuns { name: "s".into(), fingerprint: "f".into(), ..StudyRuns::default() };
+        for first in [1u64, 8, 15] {
+            let mut batch = SeedBatch::of(seed_runs(first, curve(first)));
+            for seed in first + 1..(first + 7).min(21) {
+                batch.absorb(SeedBatch::of(seed_runs(seed, curve(seed))));
+            }
+            // Through the journal's text and back.
+            let batch: SeedBatch = serde_json::from_str(&serde_json::to_string(&batch).unwrap()).unwrap();
+            batched.add(&batch);
+        }
+        assert_eq!(batched.curve("e", "finder"), one_by_one.curve("e", "finder"));
+        assert_eq!(batched.values_by_seed("e", "measures.moves"), one_by_one.values_by_seed("e", "measures.moves"));
     }
 
     #[test]

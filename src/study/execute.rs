@@ -3,7 +3,7 @@
 //! Jobs run in parallel; every number depends only on the seed, never on the thread count.
 //! Each finished job is appended to a journal, so that an interrupted study resumes.
 
-use crate::study::collect::CollectedRuns;
+use crate::study::collect::{CollectedRuns, SeedBatch};
 use crate::study::file::Study;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -13,6 +13,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
+use std::time::Instant;
 use subsume_runtime::run::experiment::RunOptions;
 use subsume_runtime::run::tables_file::TablesFile;
 
@@ -53,6 +54,21 @@ pub fn run_seed(study: &Study, seed: u64) -> SeedRuns {
         });
     }
     SeedRuns { study: study.name.clone(), fingerprint: study.fingerprint.clone(), seed, runs }
+}
+
+/// chosen: a journal record holds up to 64 seeds of one study, so that the curves' sums are
+/// written once per 64 seeds; a kill loses at most that many finished seeds per study (Ctrl-C
+/// loses none: what finished is written before the process ends).
+const JOURNAL_BATCH: usize = 64;
+
+/// chosen: and no seed waits longer than 2 s to be written, so that a slow study still journals
+/// as it goes.
+const JOURNAL_DELAY: std::time::Duration = std::time::Duration::from_secs(2);
+
+/// A mutex's value, also after a thread panicked holding it (the data is whole: every writer
+/// replaces it at once).
+fn lock<T>(mutex: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    mutex.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 pub struct Execution {
@@ -100,30 +116,59 @@ pub fn run_jobs(
     let journal_error: Mutex<Option<String>> = Mutex::new(None);
     let fold_error: Mutex<Option<String>> = Mutex::new(None);
     let collected = Mutex::new(collected);
+    // Each study's finished seeds not yet in the journal, and when the oldest of them finished.
+    let pending: Vec<Mutex<Option<(SeedBatch, Instant)>>> = studies.iter().map(|_| Mutex::new(None)).collect();
+    let write = |batch: &SeedBatch| {
+        let Some(journal) = &journal else { return };
+        let written = serde_json::to_string(batch).map_err(|error| error.to_string()).and_then(|line| {
+            // The record and its newline in one write, so that an interruption leaves whole
+            // lines or a torn last one, never a record glued to the next.
+            let record = line + "\n";
+            let mut file = lock(journal);
+            file.write_all(record.as_bytes()).and_then(|()| file.flush()).map_err(|error| error.to_string())
+        });
+        if let Err(error) = written {
+            *lock(&journal_error) = Some(error);
+        }
+    };
     pool.install(|| {
         jobs.par_iter().for_each(|(study, seed)| {
             if interrupted.load(Ordering::SeqCst) {
                 return;
             }
-            let runs = run_seed(&studies[*study], *seed);
-            if let Some(journal) = &journal {
-                let written = serde_json::to_string(&runs).map_err(|error| error.to_string()).and_then(|line| {
-                    // The record and its newline in one write, so that an interruption leaves
-                    // whole lines or a torn last one, never a record glued to the next.
-                    let record = line + "\n";
-                    let mut file = journal.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-                    file.write_all(record.as_bytes()).and_then(|()| file.flush()).map_err(|error| error.to_string())
-                });
-                if let Err(error) = written {
-                    *journal_error.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) = Some(error);
-                }
+            let batch = SeedBatch::of(run_seed(&studies[*study], *seed));
+            if let Err(error) = lock(&collected).add(&batch) {
+                *lock(&fold_error) = Some(error);
             }
-            if let Err(error) = collected.lock().unwrap_or_else(|poisoned| poisoned.into_inner()).add(runs) {
-                *fold_error.lock().unwrap_or_else(|poisoned| poisoned.into_inner()) = Some(error);
+            // Into the study's pending batch, written once it holds `JOURNAL_BATCH` seeds or
+            // its oldest seed has waited `JOURNAL_DELAY`.
+            let due = {
+                let mut pending = lock(&pending[*study]);
+                match pending.as_mut() {
+                    Some((waiting, _)) => waiting.absorb(batch),
+                    None => *pending = Some((batch, Instant::now())),
+                }
+                let full = pending.as_ref().is_some_and(|(waiting, since)| {
+                    waiting.seeds.len() >= JOURNAL_BATCH || since.elapsed() >= JOURNAL_DELAY
+                });
+                if full {
+                    pending.take()
+                } else {
+                    None
+                }
+            };
+            if let Some((batch, _)) = due {
+                write(&batch);
             }
             progress.inc(1);
         })
     });
+    // What finished and was not yet written, interrupted or not.
+    for waiting in &pending {
+        if let Some((batch, _)) = lock(waiting).take() {
+            write(&batch);
+        }
+    }
     progress.finish_and_clear();
     if let Some(journal) = journal {
         // On disk before the report is written from it.
@@ -160,10 +205,11 @@ pub fn repair_journal(path: &std::path::Path) -> Result<usize, String> {
 }
 
 /// Reads a journal or partial file of finished jobs (JSON lines) a record at a time, giving each
-/// to `visit`, and skipping a torn last line. The file is never held whole in memory.
+/// to `visit`, and skipping a torn last line. The file is never held whole in memory. Records of
+/// one seed each, as journals were written before seeds were batched, are read too.
 pub fn fold_journal(
     path: &std::path::Path,
-    visit: &mut dyn FnMut(SeedRuns) -> Result<(), String>,
+    visit: &mut dyn FnMut(SeedBatch) -> Result<(), String>,
 ) -> Result<(), String> {
     let file = std::fs::File::open(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
     fold_records(path, std::io::BufReader::new(file), visit)
@@ -171,7 +217,7 @@ pub fn fold_journal(
 
 /// The records of a journal's text, in order; `path` names it in errors.
 #[cfg(test)]
-fn parse_journal(path: &std::path::Path, text: &str) -> Result<Vec<SeedRuns>, String> {
+fn parse_journal(path: &std::path::Path, text: &str) -> Result<Vec<SeedBatch>, String> {
     let mut runs = Vec::new();
     fold_records(path, text.as_bytes(), &mut |record| {
         runs.push(record);
@@ -183,7 +229,7 @@ fn parse_journal(path: &std::path::Path, text: &str) -> Result<Vec<SeedRuns>, St
 fn fold_records(
     path: &std::path::Path,
     reader: impl std::io::BufRead,
-    visit: &mut dyn FnMut(SeedRuns) -> Result<(), String>,
+    visit: &mut dyn FnMut(SeedBatch) -> Result<(), String>,
 ) -> Result<(), String> {
     // A line that does not parse is an error only once another line follows it: an interruption
     // can cut the last line short, and every earlier line must be whole.
@@ -196,8 +242,14 @@ fn fold_records(
         if let Some(error) = unreadable.take() {
             return Err(error);
         }
-        match serde_json::from_slice::<SeedRuns>(&line) {
-            Ok(record) => visit(record)?,
+        let record = serde_json::from_slice::<SeedBatch>(&line).or_else(|batch_error| {
+            serde_json::from_slice::<SeedRuns>(&line).map(SeedBatch::of).map_err(|_| batch_error)
+        });
+        match record {
+            Ok(batch) => match batch.problem() {
+                Some(problem) => return Err(format!("{}:{}: {problem}", path.display(), index + 1)),
+                None => visit(batch)?,
+            },
             Err(error) => {
                 unreadable = Some(format!("{}:{}: not a record of finished runs: {error}", path.display(), index + 1))
             }

@@ -6,6 +6,7 @@
 //! data; [`write`] turns that into Markdown, JSON, CSV; [`plots`] draws it.
 
 pub mod collect;
+pub mod exact_sum;
 pub mod execute;
 pub mod file;
 pub mod plots;
