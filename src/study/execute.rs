@@ -140,25 +140,28 @@ pub fn run_jobs(
             if let Err(error) = lock(&collected).add(&batch) {
                 *lock(&fold_error) = Some(error);
             }
-            // Into the study's pending batch, written once it holds `JOURNAL_BATCH` seeds or
-            // its oldest seed has waited `JOURNAL_DELAY`.
-            let due = {
+            // Into the study's pending batch, written once it holds `JOURNAL_BATCH` seeds; and
+            // every batch whose oldest seed has waited `JOURNAL_DELAY` is written too, so that
+            // what waits (and its memory) is bounded by a few seconds of work.
+            let mut due = Vec::new();
+            {
                 let mut pending = lock(&pending[*study]);
                 match pending.as_mut() {
                     Some((waiting, _)) => waiting.absorb(batch),
                     None => *pending = Some((batch, Instant::now())),
                 }
-                let full = pending.as_ref().is_some_and(|(waiting, since)| {
-                    waiting.seeds.len() >= JOURNAL_BATCH || since.elapsed() >= JOURNAL_DELAY
-                });
-                if full {
-                    pending.take()
-                } else {
-                    None
+                if pending.as_ref().is_some_and(|(waiting, _)| waiting.seeds.len() >= JOURNAL_BATCH) {
+                    due.extend(pending.take());
                 }
-            };
-            if let Some((batch, _)) = due {
-                write(&batch);
+            }
+            for waiting in &pending {
+                let mut waiting = lock(waiting);
+                if waiting.as_ref().is_some_and(|(_, since)| since.elapsed() >= JOURNAL_DELAY) {
+                    due.extend(waiting.take());
+                }
+            }
+            for (batch, _) in &due {
+                write(batch);
             }
             progress.inc(1);
         })

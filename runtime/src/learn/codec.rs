@@ -1,7 +1,6 @@
 //! The learner's view of a percept: table keys and structural neighbours. It sees bit vectors
 //! and the profile's encoding, never geometry.
 
-use std::sync::{Arc, OnceLock};
 use subsume_dsl::robot::{BitClass, RobotProfile};
 
 /// Maps raw percepts to dense table keys (the reachable-state encoding of the profile) and
@@ -24,24 +23,6 @@ pub struct StateCodec {
     key_chunks: Vec<KeyChunk>,
     /// The 9-bit reduction of [MC91]: per reduced bit, the raw mask it ORs and its class.
     reduced: Vec<(u32, BitClass)>,
-    /// Every dense key's Hamming(1) neighbours, made on first use and shared by this codec's
-    /// clones (every run of an experiment): the spread reads a slice instead of working out a
-    /// dozen keys at every update. A memo of a pure function of the fields above.
-    hamming_one: Arc<OnceLock<NeighbourLists>>,
-}
-
-/// Lists of keys per key: `keys[starts[k]..starts[k + 1]]` for key `k`.
-#[derive(Debug, Default)]
-struct NeighbourLists {
-    starts: Vec<u32>,
-    keys: Vec<u32>,
-}
-
-impl PartialEq for NeighbourLists {
-    /// A memo: two codecs are equal by their encodings, made or not.
-    fn eq(&self, _: &NeighbourLists) -> bool {
-        true
-    }
 }
 
 /// One chunk of units of the dense key: its bits start at `shift`, `mask` wide.
@@ -110,41 +91,34 @@ impl StateCodec {
                     (mask, reduced.class)
                 })
                 .collect(),
-            hamming_one: Arc::default(),
         }
     }
 
-    /// The raw state of a dense key: the inverse of [`StateCodec::dense_key`].
-    fn state_of_key(&self, key: u32) -> u32 {
-        let mut state = (key & 0b11) << self.flag_shift;
-        let radix = (self.bins + 1) as u32;
+    /// Writes into `keys` the dense keys of the reachable states one bit away from `state`
+    /// (whose dense key is `key`), in the order [`StateCodec::for_each_hamming_neighbour`]
+    /// visits them, and returns how many there are: the spread's common case, without a call per
+    /// neighbour. `keys` holds at most one key per state bit.
+    pub(crate) fn hamming_one_keys(&self, state: u32, key: u32, keys: &mut [u32; 32]) -> usize {
+        let mut count = 0;
         for (unit, weight) in self.unit_weight.iter().enumerate() {
-            let digit = (key / weight) % radix;
-            if digit > 0 {
-                state |= 1 << (unit * self.bins + digit as usize - 1);
+            let digit = self.digit(state, unit).unwrap_or(0);
+            let base = key - digit * weight;
+            if digit == 0 {
+                for bin in 0..self.bins as u32 {
+                    keys[count] = base + (bin + 1) * weight;
+                    count += 1;
+                }
+            } else {
+                // Only clearing the unit's bin stays reachable; setting another makes two bins on.
+                keys[count] = base;
+                count += 1;
             }
         }
-        state
-    }
-
-    /// The dense keys of the states one bit away from the state of dense key `key`, in the
-    /// order [`StateCodec::for_each_hamming_neighbour`] visits them.
-    pub(crate) fn hamming_one_keys(&self, key: u32) -> &[u32] {
-        let lists = self.hamming_one.get_or_init(|| {
-            let mut lists = NeighbourLists { starts: Vec::with_capacity(self.dense_states + 1), keys: Vec::new() };
-            for key in 0..self.dense_states as u32 {
-                lists.starts.push(lists.keys.len() as u32);
-                self.for_each_hamming_neighbour(self.state_of_key(key), 1, &mut |_, neighbour| {
-                    lists.keys.push(neighbour)
-                });
-            }
-            lists.starts.push(lists.keys.len() as u32);
-            lists
-        });
-        match lists.starts.get(key as usize..key as usize + 2) {
-            Some(&[start, end]) => &lists.keys[start as usize..end as usize],
-            _ => &[],
+        for flag in 0..2 {
+            keys[count] = key ^ (1 << flag);
+            count += 1;
         }
+        count
     }
 
     /// The digit (0 none, 1 + bin) of a unit, or `None` when more than one bin bit is on.
@@ -301,16 +275,16 @@ mod tests {
     }
 
     #[test]
-    fn the_hamming_one_lists_are_what_the_closed_form_visits_for_every_key() {
+    fn the_hamming_one_keys_are_what_the_closed_form_visits_for_every_key() {
         let (codec, profile) = codec();
+        let mut keys = [0u32; 32];
         for key in 0..profile.dense_state_count() as u32 {
             let state = profile.state_of_dense_index(key as usize);
-            assert_eq!(codec.state_of_key(key), state);
             let mut visited = Vec::new();
             codec.for_each_hamming_neighbour(state, 1, &mut |_, neighbour| visited.push(neighbour));
-            assert_eq!(codec.hamming_one_keys(key), visited.as_slice(), "key {key}");
+            let count = codec.hamming_one_keys(state, key, &mut keys);
+            assert_eq!(&keys[..count], visited.as_slice(), "key {key}");
         }
-        assert!(codec.hamming_one_keys(profile.dense_state_count() as u32).is_empty());
     }
 
     #[test]

@@ -318,8 +318,10 @@ impl Learner {
                 // With `spread = existing` the bitset is allocated, and only marked keys take the spread.
                 let (updated, action) = (&self.updated, transition.action);
                 match keying {
-                    Keying::Dense { radius: 1 } => {
-                        table.nudge_each(codec.hamming_one_keys(key), updated, action, target, beta);
+                    Keying::Dense { radius: 1 } if codec.state_bits <= 32 => {
+                        let mut keys = [0u32; 32];
+                        let count = codec.hamming_one_keys(transition.state, key, &mut keys);
+                        table.nudge_each(&keys[..count], updated, action, target, beta);
                     }
                     Keying::Reduced { neighbours } => {
                         table.nudge_each(&neighbours[key as usize], updated, action, target, beta);
