@@ -1,7 +1,7 @@
-//! Folding finished seed runs into what a study's summary needs, one seed at a time, so that a
-//! study's memory does not grow with its learning curves: each seed's measures are kept (the
-//! paired tests and bootstrap intervals need them by seed, and the report lists them), while
-//! its curves are added into exact sums per sample point and then dropped.
+//! Folding finished seed runs into what a study's summary needs, a seed or a journal's batch of
+//! seeds at a time, so that a study's memory does not grow with its learning curves: each
+//! seed's measures are kept (the paired tests and bootstrap intervals need them by seed, and the
+//! report lists them), while its curves are added into exact sums per sample point and dropped.
 //!
 //! The sums are exact (`exact_sum`, Shewchuk's partials) and rounded once when read, so a curve's
 //! mean is the correctly rounded mean of its seeds' values, whatever the order in which seeds
