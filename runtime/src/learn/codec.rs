@@ -97,7 +97,8 @@ impl StateCodec {
     /// Writes into `keys` the dense keys of the reachable states one bit away from `state`
     /// (whose dense key is `key`), in the order [`StateCodec::for_each_hamming_neighbour`]
     /// visits them, and returns how many there are: the spread's common case, without a call per
-    /// neighbour. `keys` holds at most one key per state bit.
+    /// neighbour. There is at most one key per state bit, and a profile has at most
+    /// `MAX_STATE_BITS` (30) of them.
     pub(crate) fn hamming_one_keys(&self, state: u32, key: u32, keys: &mut [u32; 32]) -> usize {
         let mut count = 0;
         for (unit, weight) in self.unit_weight.iter().enumerate() {

@@ -318,7 +318,7 @@ impl Learner {
                 // With `spread = existing` the bitset is allocated, and only marked keys take the spread.
                 let (updated, action) = (&self.updated, transition.action);
                 match keying {
-                    Keying::Dense { radius: 1 } if codec.state_bits <= 32 => {
+                    Keying::Dense { radius: 1 } => {
                         let mut keys = [0u32; 32];
                         let count = codec.hamming_one_keys(transition.state, key, &mut keys);
                         table.nudge_each(&keys[..count], updated, action, target, beta);

@@ -18,6 +18,18 @@ pub(crate) enum QTable {
     Sparse { actions: usize, rows: FxHashMap<u32, (Row, u8)> },
 }
 
+/// One dense entry moved a fraction `rate` of the way to `target`, its change recorded; an
+/// index past the table (a key no state has) is ignored.
+#[inline]
+fn nudge_dense(values: &mut [f32], changed: &mut [u64], index: usize, target: f32, rate: f32) {
+    let Some(value) = values.get_mut(index) else { return };
+    let new = *value + rate * (target - *value);
+    if new != *value {
+        *value = new;
+        changed[index / 64] |= 1 << (index % 64);
+    }
+}
+
 impl QTable {
     pub(crate) fn dense(keys: usize, actions: usize) -> QTable {
         QTable::Dense { actions, values: vec![0.0; keys * actions], changed: vec![0; (keys * actions).div_ceil(64)] }
@@ -55,13 +67,7 @@ impl QTable {
     pub(crate) fn nudge(&mut self, key: u32, action: usize, target: f32, rate: f32) {
         match self {
             QTable::Dense { actions, values, changed } => {
-                let index = key as usize * *actions + action;
-                let Some(value) = values.get_mut(index) else { return };
-                let new = *value + rate * (target - *value);
-                if new != *value {
-                    *value = new;
-                    changed[index / 64] |= 1 << (index % 64);
-                }
+                nudge_dense(values, changed, key as usize * *actions + action, target, rate);
             }
             QTable::Sparse { rows, .. } => match rows.get_mut(&key) {
                 Some((row, marks)) => {
@@ -95,13 +101,7 @@ impl QTable {
         match self {
             QTable::Dense { actions, values, changed } => {
                 for key in keys.iter().filter(|key| admits(**key)) {
-                    let index = *key as usize * *actions + action;
-                    let Some(value) = values.get_mut(index) else { continue };
-                    let new = *value + rate * (target - *value);
-                    if new != *value {
-                        *value = new;
-                        changed[index / 64] |= 1 << (index % 64);
-                    }
+                    nudge_dense(values, changed, *key as usize * *actions + action, target, rate);
                 }
             }
             QTable::Sparse { .. } => {
