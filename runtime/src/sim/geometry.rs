@@ -78,6 +78,9 @@ pub(crate) fn ray_entry(rectangle: &Aabb, origin: Point, unit: Vector) -> Option
 /// Exact for a convex rectangle and a cone narrower than a half-plane: if the rectangle's
 /// nearest point to the apex lies in the cone, that is the answer; otherwise the nearest point
 /// of the intersection lies on one of the cone's two edge rays, where a slab test finds it.
+/// The sensing loop runs the same two stages itself ([`nearest_point_in_cone`], then
+/// [`cone_distance_off_axis`]); this composition is what the tests check against parry.
+#[cfg(test)]
 pub(crate) fn cone_distance_given_nearest(
     rectangle: &Aabb,
     apex: Point,
@@ -90,13 +93,27 @@ pub(crate) fn cone_distance_given_nearest(
     if squared <= 1e-12 {
         return Some(0.0);
     }
+    if nearest_point_in_cone(nearest, squared, axis, cos_half) {
+        return Some(squared.sqrt());
+    }
+    cone_distance_off_axis(rectangle, apex, axis, edges)
+}
+
+/// Whether the rectangle's nearest point, at offset `nearest` (of squared length `squared`)
+/// from the apex, lies in the cone: then its distance is the cone's answer for the rectangle.
+#[inline]
+pub(crate) fn nearest_point_in_cone(nearest: Vector, squared: f32, axis: Vector, cos_half: f32) -> bool {
     // A small tolerance keeps an object exactly on the cone's edge inside it. Compared squared,
     // so that the square root is taken only for a point that is in the cone.
     let along = nearest.dot(&axis);
     let cos = cos_half - 1e-6;
-    if along >= 0.0 && along * along >= cos * cos * squared {
-        return Some(squared.sqrt());
-    }
+    along >= 0.0 && along * along >= cos * cos * squared
+}
+
+/// The cone's answer for a rectangle whose nearest point lies outside the cone: the nearest
+/// point of their intersection, which lies on one of the cone's two edge rays.
+#[inline]
+pub(crate) fn cone_distance_off_axis(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector; 2]) -> Option<f32> {
     // A rectangle wholly behind the apex, or wholly outside one edge, is not in the cone: a
     // separating-line test on its corners, much cheaper than the two ray casts below.
     let corners = [

@@ -3,7 +3,7 @@
 use crate::sim::body::RobotBody;
 use crate::sim::boxes::Boxes;
 use crate::sim::geometry::{
-    closest_point, cone_distance_given_nearest, direction, point_distance, rotate, Point, Vector,
+    closest_point, cone_distance_off_axis, direction, nearest_point_in_cone, point_distance, rotate, Point, Vector,
 };
 use crate::sim::world::World;
 use parry2d::bounding_volume::Aabb;
@@ -48,29 +48,56 @@ pub(crate) fn sonar_reading(body: &RobotBody, distance: Option<f32>) -> Option<u
     body.bins.iter().position(|(min, max)| distance >= *min && distance < *max)
 }
 
+/// One cone as the sensing loop sees it this step: its apex and axis turned to the robot's
+/// heading, and its two edges still at heading zero (turned only for the few rectangles whose
+/// nearest point misses the cone, see [`off_axis`]).
+struct Cone {
+    apex: Point,
+    axis: Vector,
+    edge_units: [Vector; 2],
+    cos_half: f32,
+}
+
 /// The nearest surface inside a cone among `shapes`, if closer than `range`. The result is the
 /// least distance found, so it does not depend on the order of the shapes.
-fn nearest_in_cone(
-    shapes: &[Aabb],
-    apex: Point,
-    cone: (Vector, [Vector; 2]),
-    cos_half: f32,
-    range: f32,
-) -> Option<f32> {
+///
+/// Inlined into each of its two callers: called nine times a step, a call of its own cost a
+/// fifth of the sensing (arguments through memory, the edges' reciprocals computed up front).
+#[inline(always)]
+fn nearest_in_cone(shapes: &[Aabb], cone: &Cone, turn: Vector, range: f32) -> Option<f32> {
     let mut best: Option<f32> = None;
     for shape in shapes {
         let limit = best.unwrap_or(range);
-        let nearest = closest_point(shape, apex) - apex;
-        if nearest.norm_squared() >= limit * limit {
+        let nearest = closest_point(shape, cone.apex) - cone.apex;
+        let squared = nearest.norm_squared();
+        if squared >= limit * limit {
             continue;
         }
-        if let Some(distance) = cone_distance_given_nearest(shape, apex, nearest, cone.0, cone.1, cos_half) {
+        let distance = if squared <= 1e-12 {
+            Some(0.0)
+        } else if nearest_point_in_cone(nearest, squared, cone.axis, cone.cos_half) {
+            Some(squared.sqrt())
+        } else {
+            off_axis(shape, cone, turn)
+        };
+        if let Some(distance) = distance {
             if distance < limit {
                 best = Some(distance);
             }
         }
     }
     best
+}
+
+/// The cone test for a rectangle whose nearest point misses the cone: the common case on the
+/// original map (six of seven rectangles within a sonar's range get here: a wall beside the
+/// robot is within range of most of its sonars and on the axis of few). Out of line all the
+/// same: inlined, the loop hoisted the edges' reciprocals and ran short of registers, and a
+/// step took more instructions (6,195 against 6,115, callgrind, obelix6 on the original map).
+#[inline(never)]
+fn off_axis(shape: &Aabb, cone: &Cone, turn: Vector) -> Option<f32> {
+    let edges = [rotate(cone.edge_units[0], turn), rotate(cone.edge_units[1], turn)];
+    cone_distance_off_axis(shape, cone.apex, cone.axis, edges)
 }
 
 /// The full percept of a robot at `position` with `heading`, given whether its latest forward
@@ -104,17 +131,20 @@ pub(crate) fn sense(
     let mut bits = 0u32;
     let turn = direction(heading);
     for (unit, sonar) in body.sonars.iter().enumerate() {
-        let apex = position + rotate(sonar.mount_unit, turn) * body.radius;
-        let cone =
-            (rotate(sonar.axis_unit, turn), [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)]);
-        let distance = nearest_in_cone(shapes, apex, cone, body.cone_half_cos, range);
+        let cone = Cone {
+            apex: position + rotate(sonar.mount_unit, turn) * body.radius,
+            axis: rotate(sonar.axis_unit, turn),
+            edge_units: sonar.edge_units,
+            cos_half: body.cone_half_cos,
+        };
+        let distance = nearest_in_cone(shapes, &cone, turn, range);
         if let Some(bin) = sonar_reading(body, distance) {
             bits |= 1 << (unit as u32 * bins + bin as u32);
         }
     }
-    let bump_cone = (turn, [rotate(body.bump_edge_units[0], turn), rotate(body.bump_edge_units[1], turn)]);
+    let bump_cone = Cone { apex: position, axis: turn, edge_units: body.bump_edge_units, cos_half: body.bump_half_cos };
     let bump_reach = body.radius + body.bump_range;
-    if nearest_in_cone(shapes, position, bump_cone, body.bump_half_cos, bump_reach).is_some() {
+    if nearest_in_cone(shapes, &bump_cone, turn, bump_reach).is_some() {
         bits |= 1 << body.bump_bit;
     }
     if stuck {
