@@ -63,8 +63,14 @@ pub(crate) fn ray_entry(rectangle: &Aabb, origin: Point, unit: Vector) -> Option
             if t1 > t2 {
                 std::mem::swap(&mut t1, &mut t2);
             }
-            t_in = t_in.max(t1);
-            t_out = t_out.min(t2);
+            // Comparisons rather than `f32::max` and `min`, whose care for NaN costs a handful of
+            // instructions each: no time here is NaN (the inverse is finite, at most 1e12).
+            if t1 > t_in {
+                t_in = t1;
+            }
+            if t2 < t_out {
+                t_out = t2;
+            }
         }
     }
     (t_in <= t_out).then_some(t_in)
@@ -115,24 +121,27 @@ pub(crate) fn nearest_point_in_cone(nearest: Vector, squared: f32, axis: Vector,
 #[inline]
 pub(crate) fn cone_distance_off_axis(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector; 2]) -> Option<f32> {
     // A rectangle wholly behind the apex, or wholly outside one edge, is not in the cone: a
-    // separating-line test on its corners, much cheaper than the two ray casts below.
-    let corners = [
-        rectangle.mins - apex,
-        rectangle.maxs - apex,
-        Vector::new(rectangle.mins.x - apex.x, rectangle.maxs.y - apex.y),
-        Vector::new(rectangle.maxs.x - apex.x, rectangle.mins.y - apex.y),
-    ];
-    let cross = |a: &Vector, b: &Vector| a.x * b.y - a.y * b.x;
-    if corners.iter().all(|corner| corner.dot(&axis) < 0.0)
-        || corners.iter().all(|corner| cross(&edges[0], corner) > 1e-6)
-        || corners.iter().all(|corner| cross(&edges[1], corner) < -1e-6)
-    {
+    // separating-line test on its corners, much cheaper than the two ray casts below. The
+    // corners side by side, and every test made of every corner without stopping at the first
+    // that fails, so that the compiler makes each test four lanes of one instruction.
+    let (low_x, high_x) = (rectangle.mins.x - apex.x, rectangle.maxs.x - apex.x);
+    let (low_y, high_y) = (rectangle.mins.y - apex.y, rectangle.maxs.y - apex.y);
+    let xs = [low_x, high_x, low_x, high_x];
+    let ys = [low_y, high_y, high_y, low_y];
+    let (mut behind, mut beyond_first, mut beyond_second) = (true, true, true);
+    for corner in 0..4 {
+        // The same products, in the same order, as `Vector::dot` and a cross product.
+        behind &= xs[corner] * axis.x + ys[corner] * axis.y < 0.0;
+        beyond_first &= edges[0].x * ys[corner] - edges[0].y * xs[corner] > 1e-6;
+        beyond_second &= edges[1].x * ys[corner] - edges[1].y * xs[corner] < -1e-6;
+    }
+    if behind || beyond_first || beyond_second {
         return None;
     }
     let left = ray_entry(rectangle, apex, edges[0]);
     let right = ray_entry(rectangle, apex, edges[1]);
     match (left, right) {
-        (Some(a), Some(b)) => Some(a.min(b)),
+        (Some(a), Some(b)) => Some(if b < a { b } else { a }),
         (Some(a), None) | (None, Some(a)) => Some(a),
         (None, None) => None,
     }
