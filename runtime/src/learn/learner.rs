@@ -214,18 +214,12 @@ impl Learner {
 
     /// The greedy action; `forward` when the row is all zero (never seen), as in [M97].
     pub(crate) fn greedy(&self, codec: &StateCodec, state: u32, forward: usize) -> usize {
-        let row = self.values(codec, state);
-        let row = &row[..self.actions];
-        if row.iter().all(|value| *value == 0.0) {
-            return forward;
+        match &self.model {
+            Model::Table { table, keying } => key_of(codec, keying, state)
+                .and_then(|key| table.stored_row(key))
+                .map_or(forward, |row| greedy_in(row, forward)),
+            Model::Clusters(clusters) => greedy_in(&clusters.values(state)[..self.actions], forward),
         }
-        let mut best = 0;
-        for action in 1..row.len() {
-            if row[action] > row[best] {
-                best = action;
-            }
-        }
-        best
     }
 
     /// Learns from one move: the one-step update with structural spread, then, with `percolate
@@ -262,7 +256,7 @@ impl Learner {
     /// Q(state, action) of a keyed move, before its update.
     fn value(&self, codec: &StateCodec, keyed: &Keyed) -> f32 {
         match (&self.model, keyed.state_key) {
-            (Model::Table { table, .. }, Some(key)) => table.row(key)[keyed.transition.action],
+            (Model::Table { table, .. }, Some(key)) => table.value(key, keyed.transition.action),
             (Model::Table { .. }, None) => 0.0,
             (Model::Clusters(_), _) => self.values(codec, keyed.transition.state)[keyed.transition.action],
         }
@@ -275,7 +269,7 @@ impl Learner {
         match &mut self.model {
             Model::Table { table, keying } => {
                 let Some(key) = key_of(codec, keying, state) else { return };
-                let current = table.row(key)[action];
+                let current = table.value(key, action);
                 table.nudge(key, action, current + amount, 1.0);
                 if let Some(word) = self.updated.get_mut(key as usize / 64) {
                     *word |= 1 << (key % 64);
@@ -294,11 +288,12 @@ impl Learner {
     }
 
     fn target(&self, keyed: &Keyed, gamma: f32) -> f32 {
-        let next = match &self.model {
-            Model::Table { table, .. } => keyed.next_key.map_or([0.0; MAX_ACTIONS], |key| table.row(key)),
-            Model::Clusters(clusters) => clusters.values(keyed.transition.next),
+        let best = match &self.model {
+            Model::Table { table, .. } => keyed.next_key.map_or(0.0, |key| table.best_value(key)),
+            Model::Clusters(clusters) => {
+                clusters.values(keyed.transition.next)[..self.actions].iter().copied().fold(f32::NEG_INFINITY, f32::max)
+            }
         };
-        let best = next[..self.actions].iter().copied().fold(f32::NEG_INFINITY, f32::max);
         keyed.transition.reward + gamma * best
     }
 
@@ -357,6 +352,21 @@ impl Learner {
 
 /// How many keys of a wider Hamming spread are gathered before they are nudged together.
 const SPREAD_BATCH: usize = 32;
+
+/// The first action of greatest value, or `forward` when every value is zero (a row never
+/// seen).
+fn greedy_in(row: &[f32], forward: usize) -> usize {
+    if row.iter().all(|value| *value == 0.0) {
+        return forward;
+    }
+    let mut best = 0;
+    for action in 1..row.len() {
+        if row[action] > row[best] {
+            best = action;
+        }
+    }
+    best
+}
 
 fn key_of(codec: &StateCodec, keying: &Keying, state: u32) -> Option<u32> {
     match keying {

@@ -63,6 +63,33 @@ impl QTable {
         row
     }
 
+    /// The stored values of a key's row, one per action, without copying them; `None` when the
+    /// key has no row (every value zero). The step loop reads rows this way: a copy of a row of
+    /// run-time length was a `memcpy` call, several a step.
+    pub(crate) fn stored_row(&self, key: u32) -> Option<&[f32]> {
+        match self {
+            QTable::Dense { actions, values, .. } => {
+                let start = key as usize * actions;
+                values.get(start..start + actions)
+            }
+            QTable::Sparse { actions, rows } => rows.get(&key).map(|(row, _)| &row[..*actions]),
+        }
+    }
+
+    /// Q(key, action).
+    pub(crate) fn value(&self, key: u32, action: usize) -> f32 {
+        self.stored_row(key).map_or(0.0, |row| row[action])
+    }
+
+    /// The greatest value of a key's row: zero for a row never written. `f32::max`, as over a
+    /// copied row, so that the result is the same bits.
+    pub(crate) fn best_value(&self, key: u32) -> f32 {
+        match self.stored_row(key) {
+            Some(row) => row.iter().copied().fold(f32::NEG_INFINITY, f32::max),
+            None => 0.0,
+        }
+    }
+
     /// Moves Q(key, action) a fraction `rate` of the way to `target`, and records a change.
     pub(crate) fn nudge(&mut self, key: u32, action: usize, target: f32, rate: f32) {
         match self {
