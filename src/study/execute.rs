@@ -78,6 +78,15 @@ pub struct Execution {
     pub journal: Option<PathBuf>,
 }
 
+/// The worker threads of `--jobs` (one per core when not given), for runs and summaries alike.
+pub fn worker_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, String> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(threads) = jobs {
+        builder = builder.num_threads(threads.max(1));
+    }
+    builder.build().map_err(|error| format!("cannot start worker threads: {error}"))
+}
+
 /// Runs the given (study index, seed) jobs, folding each finished seed into `collected` (and
 /// the journal) and dropping it, so that memory does not grow with the seeds' curves. Stops
 /// starting new jobs once `interrupted` is set.
@@ -88,11 +97,7 @@ pub fn run_jobs(
     interrupted: &AtomicBool,
     collected: &mut CollectedRuns,
 ) -> Result<(), String> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(threads) = execution.jobs {
-        builder = builder.num_threads(threads.max(1));
-    }
-    let pool = builder.build().map_err(|error| format!("cannot start worker threads: {error}"))?;
+    let pool = worker_pool(execution.jobs)?;
     let progress = ProgressBar::new(jobs.len() as u64);
     if execution.quiet || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
         progress.set_draw_target(ProgressDrawTarget::hidden());

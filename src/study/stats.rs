@@ -87,24 +87,89 @@ pub fn estimate_from_sums(n: usize, sum: f64, squares: f64) -> Estimate {
 
 /// The mean of a measure's values with the interval its range calls for.
 pub fn estimate_in(values: &[f64], range: Range) -> Estimate {
-    if !range.is_bounded() || values.len() < 2 {
-        return estimate(values);
+    if range.is_bounded() {
+        bounded_estimates(&[values]).remove(0)
+    } else {
+        estimate(values)
     }
-    let [low, high] = bootstrap_interval(values, 0.95);
-    Estimate { mean: mean_of(values), ci95: [low, high], n: values.len(), method: IntervalMethod::BootstrapPercentile }
 }
 
-/// Percentile bootstrap interval of the mean at `level`, from a fixed seed.
-fn bootstrap_interval(values: &[f64], level: f64) -> [f64; 2] {
-    let n = values.len();
+/// [`estimate_in`] of many bounded measures at once (a percentile bootstrap each, or no interval
+/// for fewer than two values), each result the same bits as alone.
+///
+/// The bootstraps of measures with the same number of values draw the same resample indices
+/// (one seed, one length), so they share one pass of draws: each draw adds the value at that
+/// index of every measure. A study's bounded measures (counts, rates, ratings: dozens an
+/// experiment) thus cost one stream of random draws instead of one each; each measure's sums
+/// still add its own values in draw order.
+pub fn bounded_estimates(columns: &[&[f64]]) -> Vec<Estimate> {
+    let mut estimates: Vec<Option<Estimate>> = vec![None; columns.len()];
+    let mut lengths: Vec<usize> = columns.iter().map(|values| values.len()).collect();
+    lengths.sort_unstable();
+    lengths.dedup();
+    for n in lengths {
+        let indices: Vec<usize> = (0..columns.len()).filter(|index| columns[*index].len() == n).collect();
+        if n < 2 {
+            for index in indices {
+                estimates[index] = Some(estimate(columns[index]));
+            }
+            continue;
+        }
+        let group: Vec<&[f64]> = indices.iter().map(|index| columns[*index]).collect();
+        for (index, means) in indices.into_iter().zip(bootstrap_means(&group)) {
+            estimates[index] = Some(Estimate {
+                mean: mean_of(columns[index]),
+                ci95: percentile_interval(&means, 0.95),
+                n,
+                method: IntervalMethod::BootstrapPercentile,
+            });
+        }
+    }
+    estimates.into_iter().map(|estimate| estimate.expect("every column has a length")).collect()
+}
+
+/// The sorted means of [`BOOTSTRAP_RESAMPLES`] resamples of each column (all of one length,
+/// at least one value), from the fixed resampling seed.
+fn bootstrap_means(columns: &[&[f64]]) -> Vec<Vec<f64>> {
+    let (n, width) = (columns[0].len(), columns.len());
+    // Seed-major, so that a draw reads one run of `width` values.
+    let mut rows = vec![0.0f64; n * width];
+    for (column, values) in columns.iter().enumerate() {
+        for (seed, value) in values.iter().enumerate() {
+            rows[seed * width + column] = *value;
+        }
+    }
+    // `Sum for f64` folds from its value for no items; starting there keeps every bit, even the
+    // sign of a zero.
+    let start: f64 = std::iter::empty::<f64>().sum();
     let mut rng = Pcg64Mcg::seed_from_u64(RESAMPLING_SEED);
-    let mut means: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
-        .map(|_| (0..n).map(|_| values[rng.random_range(0..n)]).sum::<f64>() / n as f64)
-        .collect();
-    means.sort_by(f64::total_cmp);
-    let at = |quantile: f64| {
-        means[((quantile * (BOOTSTRAP_RESAMPLES - 1) as f64).round() as usize).min(BOOTSTRAP_RESAMPLES - 1)]
-    };
+    let mut means = vec![Vec::with_capacity(BOOTSTRAP_RESAMPLES); width];
+    let mut sums = vec![start; width];
+    for _ in 0..BOOTSTRAP_RESAMPLES {
+        sums.fill(start);
+        for _ in 0..n {
+            let drawn = rng.random_range(0..n);
+            let row = &rows[drawn * width..(drawn + 1) * width];
+            // Indexed over one length, so that the compiler adds two measures per instruction.
+            let sums = &mut sums[..width];
+            for column in 0..width {
+                sums[column] += row[column];
+            }
+        }
+        for (column, sum) in sums.iter().enumerate() {
+            means[column].push(sum / n as f64);
+        }
+    }
+    for column in &mut means {
+        column.sort_by(f64::total_cmp);
+    }
+    means
+}
+
+/// The percentile interval at `level` of sorted bootstrap means.
+fn percentile_interval(sorted: &[f64], level: f64) -> [f64; 2] {
+    let last = sorted.len() - 1;
+    let at = |quantile: f64| sorted[((quantile * last as f64).round() as usize).min(last)];
     [at((1.0 - level) / 2.0), at((1.0 + level) / 2.0)]
 }
 
@@ -133,12 +198,9 @@ pub fn interquartile_estimate(values: &[f64]) -> Estimate {
         .map(|_| interquartile_mean(&(0..n).map(|_| values[rng.random_range(0..n)]).collect::<Vec<_>>()))
         .collect();
     resampled.sort_by(f64::total_cmp);
-    let at = |quantile: f64| {
-        resampled[((quantile * (BOOTSTRAP_RESAMPLES - 1) as f64).round() as usize).min(BOOTSTRAP_RESAMPLES - 1)]
-    };
     Estimate {
         mean: interquartile_mean(values),
-        ci95: [at(0.025), at(0.975)],
+        ci95: percentile_interval(&resampled, 0.95),
         n,
         method: IntervalMethod::BootstrapPercentile,
     }
@@ -327,8 +389,10 @@ pub fn compare(a: &[f64], b: &[f64], judgement: Judgement) -> Paired {
         };
     }
     let (difference, difference_ci90) = if n >= 2 {
-        let [low, high] = bootstrap_interval(&differences, 0.95);
-        let ci90 = bootstrap_interval(&differences, 0.90);
+        // One set of resamples for both levels: each was drawn from the same seed before.
+        let means = bootstrap_means(&[&differences]).remove(0);
+        let [low, high] = percentile_interval(&means, 0.95);
+        let ci90 = percentile_interval(&means, 0.90);
         (
             Estimate { mean: mean_of(&differences), ci95: [low, high], n, method: IntervalMethod::BootstrapPercentile },
             ci90,
@@ -391,6 +455,53 @@ mod tests {
 
     fn judged(direction: Direction) -> Judgement {
         Judgement { direction, margin: None, min_pairs: 3 }
+    }
+
+    /// The percentile bootstrap of one measure as first written: its own stream of draws,
+    /// summed with `Iterator::sum`. The shared-draw version must give the same bits.
+    fn bootstrap_alone(values: &[f64]) -> [f64; 2] {
+        let n = values.len();
+        let mut rng = Pcg64Mcg::seed_from_u64(RESAMPLING_SEED);
+        let mut means: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
+            .map(|_| (0..n).map(|_| values[rng.random_range(0..n)]).sum::<f64>() / n as f64)
+            .collect();
+        means.sort_by(f64::total_cmp);
+        let at = |quantile: f64| {
+            means[((quantile * (BOOTSTRAP_RESAMPLES - 1) as f64).round() as usize).min(BOOTSTRAP_RESAMPLES - 1)]
+        };
+        [at(0.025), at(0.975)]
+    }
+
+    #[test]
+    fn bootstraps_sharing_their_draws_give_each_measure_its_own_interval_bit_for_bit() {
+        let mut rng = Pcg64Mcg::seed_from_u64(7);
+        // Columns of several lengths, interleaved, with ties, zeros of both signs and one value.
+        let lengths = [37usize, 5, 37, 1, 5, 200, 37, 0];
+        let columns: Vec<Vec<f64>> = lengths
+            .iter()
+            .enumerate()
+            .map(|(index, length)| {
+                (0..*length)
+                    .map(|seed| match (index + seed) % 5 {
+                        0 => -0.0,
+                        1 => 0.0,
+                        2 => (rng.random_range(0..4) as f64) * 0.25,
+                        _ => rng.random::<f64>() * 1e3,
+                    })
+                    .collect()
+            })
+            .collect();
+        let slices: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
+        for (values, shared) in columns.iter().zip(bounded_estimates(&slices)) {
+            assert_eq!(shared.n, values.len());
+            if values.len() < 2 {
+                assert_eq!(shared.method, IntervalMethod::None);
+                continue;
+            }
+            let alone = bootstrap_alone(values);
+            assert_eq!(shared.ci95.map(f64::to_bits), alone.map(f64::to_bits), "{} values", values.len());
+            assert_eq!(shared.method, IntervalMethod::BootstrapPercentile);
+        }
     }
 
     #[test]

@@ -3,7 +3,10 @@
 
 use crate::study::collect::{CollectedRuns, StudyRuns};
 use crate::study::file::{comparison_direction, Comparison, Figure, Study};
-use crate::study::stats::{compare, estimate_in, prediction_interval, Estimate, Judgement, Paired};
+use crate::study::stats::{
+    bounded_estimates, compare, estimate, estimate_in, prediction_interval, Estimate, Judgement, Paired,
+};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use subsume_runtime::run::measure_info::{measure_info, Range};
@@ -78,6 +81,10 @@ fn clamp_to(measure: &str, low: f64, high: f64) -> [f64; 2] {
 }
 
 /// Summarises one study from its seeds' runs. Every seed `1..=seeds` must be present once.
+///
+/// Measures and comparisons are summarised in parallel on the current rayon pool: a bounded
+/// measure's bootstrap interval costs 4,000 resamples of every seed, and each is seeded on its
+/// own, so the order in which they are computed changes no bit.
 /// With `holm`, the study's comparisons are one family under Holm's correction.
 pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: bool) -> Result<StudySummary, String> {
     let empty = StudyRuns::default();
@@ -101,17 +108,27 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
             if doubled { "; some seeds appear twice" } else { "" }
         ));
     }
+    // Each experiment's measures at once: its bounded ones share one stream of bootstrap draws.
+    let measures_of: Vec<BTreeMap<String, Estimate>> = study
+        .experiments
+        .par_iter()
+        .map(|experiment| {
+            let names = runs.measure_names(&experiment.id);
+            let values: Vec<Vec<f64>> =
+                names.iter().map(|name| runs.values_by_seed(&experiment.id, name).into_values().collect()).collect();
+            let (bounded, unbounded): (Vec<usize>, Vec<usize>) =
+                (0..names.len()).partition(|index| range_of(&names[*index]).is_bounded());
+            let columns: Vec<&[f64]> = bounded.iter().map(|index| values[*index].as_slice()).collect();
+            let mut measures: BTreeMap<String, Estimate> =
+                bounded.iter().map(|index| names[*index].clone()).zip(bounded_estimates(&columns)).collect();
+            for index in unbounded {
+                measures.insert(names[index].clone(), estimate(&values[index]));
+            }
+            measures
+        })
+        .collect();
     let mut experiments = BTreeMap::new();
-    for experiment in &study.experiments {
-        let measures = runs
-            .measure_names(&experiment.id)
-            .into_iter()
-            .map(|name| {
-                let values: Vec<f64> = runs.values_by_seed(&experiment.id, &name).into_values().collect();
-                let estimate = estimate_in(&values, range_of(&name));
-                (name, estimate)
-            })
-            .collect();
+    for (experiment, measures) in study.experiments.iter().zip(measures_of) {
         let mut curves = BTreeMap::new();
         for behavior in &experiment.setup.plan().behaviors {
             let curve = runs.curve(&experiment.id, &behavior.name).unwrap_or_default();
@@ -153,7 +170,7 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
         .collect();
     let mut comparisons: Vec<ComparisonResult> = study
         .comparisons
-        .iter()
+        .par_iter()
         .map(|comparison| {
             let compared = |experiment: &str| {
                 let values = runs.values_by_seed(experiment, &comparison.measure);
@@ -176,10 +193,18 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
             let range = if comparison.relative_to.is_some() { Range::Unbounded } else { range_of(&comparison.measure) };
             let judgement = Judgement { direction, margin: comparison.margin, min_pairs: study.min_seeds };
             let result = compare(&xs, &ys, judgement);
+            // An arm's own measure was estimated above from the same values by seed: taken from
+            // there rather than bootstrapped again.
+            let arm_estimate = |experiment: &str, values: &BTreeMap<u64, f64>| {
+                let summarised = experiments.get(experiment).and_then(|summary: &ExperimentSummary| {
+                    summary.measures.get(&comparison.measure).filter(|_| comparison.relative_to.is_none())
+                });
+                summarised.copied().unwrap_or_else(|| estimate_in(&values.values().copied().collect::<Vec<_>>(), range))
+            };
             ComparisonResult {
                 comparison: comparison.clone(),
-                a_estimate: estimate_in(&a.values().copied().collect::<Vec<_>>(), range),
-                b_estimate: estimate_in(&b.values().copied().collect::<Vec<_>>(), range),
+                a_estimate: arm_estimate(&comparison.a, &a),
+                b_estimate: arm_estimate(&comparison.b, &b),
                 holds: false,
                 paired: result,
                 seeds,
