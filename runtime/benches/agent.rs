@@ -78,6 +78,12 @@ fn main() {
         "{:<10} {:<10} {:<7} {:>12} {:>12} {:>7} {:>12}",
         "robot", "world", "table", "steps/s", "kernel/s", "ratio", "allocs/step"
     );
+    // A warm-up, not reported: right after `cargo bench` has built the bench, the first timed
+    // runs ran up to a third slower (the kernel's as much as the agent's), which made the first
+    // row read low.
+    floor_kernel::floor_kernel_rate(STEPS as usize);
+    let warm_up = experiment("obelix3", "original", "dense", STEPS / 2);
+    agent_rate(&warm_up, &warm_up);
     for name in ["obelix3", "obelix6"] {
         for world_name in ["original", "cluttered", "sparse"] {
             for label in ["dense", "sparse"] {
@@ -86,24 +92,10 @@ fn main() {
                 }
                 let (half, full) =
                     (experiment(name, world_name, label, STEPS / 2), experiment(name, world_name, label, STEPS));
-                let mut best = (0.0f64, 0.0f64);
-                let mut kernel = 0.0f64;
-                for _ in 0..2 {
-                    kernel = kernel.max(floor_kernel::floor_kernel_rate(STEPS as usize));
-                    let (rate, allocations) = agent_rate(&half, &full);
-                    if rate > best.0 {
-                        best = (rate, allocations);
-                    }
-                }
+                let (kernel, rate, ratio, allocations) = median_round(&half, &full, ROUNDS);
                 println!(
                     "{:<10} {:<10} {:<7} {:>12.0} {:>12.0} {:>6.2}x {:>12.4}",
-                    name,
-                    world_name,
-                    label,
-                    best.0,
-                    kernel,
-                    best.0 / kernel,
-                    best.1
+                    name, world_name, label, rate, kernel, ratio, allocations
                 );
             }
         }
@@ -113,8 +105,7 @@ fn main() {
     for name in ["obelix3_clustering", "monolithic_clustering"] {
         let (half, full) =
             (experiment(name, "original", "dense", steps / 2), experiment(name, "original", "dense", steps));
-        let kernel = floor_kernel::floor_kernel_rate(STEPS as usize);
-        let (rate, allocations) = agent_rate(&half, &full);
+        let (kernel, rate, ratio, allocations) = median_round(&half, &full, 3);
         println!(
             "{:<10} {:<10} {:<7} {:>12.0} {:>12.0} {:>6.2}x {:>12.4}",
             name.trim_end_matches("_clustering"),
@@ -122,8 +113,27 @@ fn main() {
             "clusters",
             rate,
             kernel,
-            rate / kernel,
+            ratio,
             allocations
         );
     }
+}
+
+/// Rounds of each row: the kernel, then the agent, back to back.
+const ROUNDS: usize = 5;
+
+/// `rounds` rounds of the kernel then the agent; the round of median ratio, as (kernel rate,
+/// agent rate, ratio, allocations per step). Each round's ratio compares two runs a second
+/// apart, and the median of several drops the rounds that the machine's other work slowed
+/// (this shared machine's speed drifts by up to a third within a minute).
+fn median_round(half: &Experiment, full: &Experiment, rounds: usize) -> (f64, f64, f64, f64) {
+    let mut results: Vec<(f64, f64, f64, f64)> = (0..rounds)
+        .map(|_| {
+            let kernel = floor_kernel::floor_kernel_rate(STEPS as usize);
+            let (rate, allocations) = agent_rate(half, full);
+            (kernel, rate, rate / kernel, allocations)
+        })
+        .collect();
+    results.sort_by(|a, b| a.2.total_cmp(&b.2));
+    results[rounds / 2]
 }
