@@ -10,16 +10,15 @@ use crate::inputs::{architecture_of_file, is_bare_name, read_text, setup_error, 
 use crate::output::{check_destinations, print_stdout, write_file};
 use crate::pictures::encode_for_path;
 use crate::study::collect::CollectedRuns;
-use crate::study::execute::{run_jobs, worker_pool, Execution};
+use crate::study::execute::{run_jobs, Execution};
 use crate::study::file::{fingerprint, measure_names, Comparison, Expectation, Experiment, Study};
 use crate::study::plots::{learning_curves, CurveSeries, LineStyle};
 use crate::study::readings::Reading;
 use crate::study::stats::{
     interquartile_estimate, performance_profile, Estimate, Paired, Verdict, DEFAULT_MIN_PAIRS, DEFAULT_RELATIVE_MARGIN,
 };
-use crate::study::summary::{summarise, ComparisonResult, StudySummary};
+use crate::study::summary::{summarise_all, ComparisonResult, StudySummary};
 use crate::study::write::{csv_field, format_estimate};
-use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -309,12 +308,7 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
     let execution = Execution { jobs: arguments.jobs, quiet: arguments.quiet, journal: None };
     let mut runs = CollectedRuns::new(&studies);
     run_jobs(&studies, &jobs, &execution, &AtomicBool::new(false), &mut runs)?;
-    let summaries = worker_pool(arguments.jobs)?.install(|| {
-        studies
-            .par_iter()
-            .map(|study| summarise(study, arguments.seeds, &runs, arguments.holm))
-            .collect::<Result<Vec<StudySummary>, String>>()
-    })?;
+    let summaries = summarise_all(&studies, arguments.seeds, &runs, arguments.holm, arguments.jobs)?;
     let mut shown = String::new();
     for arm in &arms {
         let _ = writeln!(shown, "{} = {}{}", arm.id, arm.architecture, overrides_note(&arm.overrides));

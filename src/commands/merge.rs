@@ -8,8 +8,7 @@ use crate::study::collect::CollectedRuns;
 use crate::study::execute::fold_journal;
 use crate::study::file::load_study;
 use crate::study::robustness::robustness;
-use crate::study::summary::summarise;
-use rayon::prelude::*;
+use crate::study::summary::summarise_all;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -106,11 +105,7 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
     {
         return Err(format!("{} already holds results; pass --force to replace them", arguments.out.display()));
     }
-    // On rayon's default pool: one worker per core, as `--jobs` defaults to elsewhere.
-    let summaries = studies
-        .par_iter()
-        .map(|study| summarise(study, seeds, &runs, arguments.holm))
-        .collect::<Result<Vec<_>, _>>()?;
+    let summaries = summarise_all(&studies, seeds, &runs, arguments.holm, None)?;
     let table = readings.filter(|readings| readings.len() > 1).map(|readings| robustness(&readings, &summaries));
     let (studies, summaries): (Vec<_>, Vec<_>) =
         studies.into_iter().zip(summaries).filter(|(study, _)| study.reading.is_default()).unzip();

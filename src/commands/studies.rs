@@ -7,14 +7,13 @@ use crate::output::{print_stdout, write_file};
 use crate::pictures::encode_at;
 use crate::pictures::map::{map_svg, PathColour, TrialView};
 use crate::study::collect::CollectedRuns;
-use crate::study::execute::{fold_journal, repair_journal, run_jobs, worker_pool, Execution};
+use crate::study::execute::{fold_journal, repair_journal, run_jobs, Execution};
 use crate::study::file::Study;
 use crate::study::plots::{bar_chart, learning_curves, Bar, CurveSeries, LineStyle};
 use crate::study::readings::Reading;
 use crate::study::robustness::{robustness, Robustness};
-use crate::study::summary::{summarise, StudySummary};
+use crate::study::summary::{summarise_all, StudySummary};
 use crate::study::write::{comparisons_csv, csv, json, markdown_preamble, study_markdown};
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -231,12 +230,7 @@ pub fn run_studies(
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let summaries = worker_pool(options.jobs)?.install(|| {
-        studies
-            .par_iter()
-            .map(|study| summarise(study, options.seeds, &done, options.holm))
-            .collect::<Result<Vec<StudySummary>, String>>()
-    })?;
+    let summaries = summarise_all(&studies, options.seeds, &done, options.holm, options.jobs)?;
     let table = readings.filter(|readings| readings.len() > 1).map(|readings| robustness(readings, &summaries));
     // The report is the default reading's; the other readings appear in the robustness table.
     let (studies, summaries): (Vec<Study>, Vec<StudySummary>) =

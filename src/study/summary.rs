@@ -2,6 +2,7 @@
 //! published figure beside ours; each published comparison with its paired verdict.
 
 use crate::study::collect::{CollectedRuns, StudyRuns};
+use crate::study::execute::worker_pool;
 use crate::study::file::{comparison_direction, Comparison, Figure, Study};
 use crate::study::stats::{
     bounded_estimates, compare, estimate, estimate_in, prediction_interval, Estimate, Judgement, Paired,
@@ -78,6 +79,18 @@ fn clamp_to(measure: &str, low: f64, high: f64) -> [f64; 2] {
     let (floor, ceiling) = range_of(measure).bounds();
     let clamp = |value: f64| value.max(floor.unwrap_or(f64::NEG_INFINITY)).min(ceiling.unwrap_or(f64::INFINITY));
     [clamp(low), clamp(high)]
+}
+
+/// Summarises every study, in parallel on `--jobs` worker threads (one per core when `None`),
+/// in the studies' order.
+pub fn summarise_all(
+    studies: &[Study],
+    seeds: usize,
+    collected: &CollectedRuns,
+    holm: bool,
+    jobs: Option<usize>,
+) -> Result<Vec<StudySummary>, String> {
+    worker_pool(jobs)?.install(|| studies.par_iter().map(|study| summarise(study, seeds, collected, holm)).collect())
 }
 
 /// Summarises one study from its seeds' runs. Every seed `1..=seeds` must be present once.
