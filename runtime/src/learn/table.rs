@@ -45,20 +45,12 @@ impl QTable {
         }
     }
 
+    /// A key's row copied into a fixed-size array (zeros past the actions, and for a key with
+    /// no row).
     pub(crate) fn row(&self, key: u32) -> Row {
         let mut row = [0.0; MAX_ACTIONS];
-        match self {
-            QTable::Dense { actions, values, .. } => {
-                let start = key as usize * actions;
-                if let Some(slice) = values.get(start..start + actions) {
-                    row[..*actions].copy_from_slice(slice);
-                }
-            }
-            QTable::Sparse { rows, .. } => {
-                if let Some((stored, _)) = rows.get(&key) {
-                    row = *stored;
-                }
-            }
+        if let Some(stored) = self.stored_row(key) {
+            row[..stored.len()].copy_from_slice(stored);
         }
         row
     }

@@ -49,8 +49,8 @@ pub(crate) fn sonar_reading(body: &RobotBody, distance: Option<f32>) -> Option<u
 }
 
 /// One cone as the sensing loop sees it this step: its apex and axis turned to the robot's
-/// heading, and its two edges still at heading zero (turned only for the few rectangles whose
-/// nearest point misses the cone, see [`off_axis`]).
+/// heading, and its two edges still at heading zero (turned only for the rectangles whose
+/// nearest point misses the cone, in [`off_axis`]).
 struct Cone {
     apex: Point,
     axis: Vector,
