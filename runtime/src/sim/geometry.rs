@@ -116,6 +116,38 @@ pub(crate) fn nearest_point_in_cone(nearest: Vector, squared: f32, axis: Vector,
     along >= 0.0 && along * along >= cos * cos * squared
 }
 
+/// Whether a rectangle whose nearest point lies outside the cone has no point inside the cone
+/// nearer than `limit`, judged from that nearest point alone (offset `nearest` from the apex,
+/// of squared length `squared`): then the sensing loop skips [`cone_distance_off_axis`], whose
+/// answer could not be taken. Conservative: `true` only when that answer is `None` or at least
+/// `limit`, so skipping it changes no reading.
+///
+/// Why it holds: the rectangle is convex and `n = nearest` its nearest point to the apex, so
+/// every point `p` of it has `p . n >= |n|^2`. A point in the cone is within the half-angle `h`
+/// of the axis, so its angle to `n` is at least `t - h`, where `t` is the angle of `n` to the
+/// axis; then `|n|^2 <= p . n <= |p| |n| cos(t - h)`, and `|p| >= |n|^2 / k` with
+/// `k = |n| cos(t - h) = along cos(h) + across sin(h)` (no point at all when `k <= 0`). For a
+/// wall beside the robot the bound is the exact distance along the cone's edge, which is why it
+/// removes most rectangles that reach the off-axis test: two of three on the original map, and
+/// it never rejected one that was seen (obelix6, 100,000 moves on every built-in map). The
+/// margin, `1e-4 (|along| + across)` added to `k`, is a thousand times the rounding of the
+/// edges' directions (about 1e-7 radians) and of `k` itself, so that the float ray casts it
+/// stands for can never come out nearer than the bound.
+#[inline]
+pub(crate) fn off_axis_beyond(
+    nearest: Vector,
+    squared: f32,
+    axis: Vector,
+    cos_half: f32,
+    sin_half: f32,
+    limit: f32,
+) -> bool {
+    let along = nearest.dot(&axis);
+    let across = (nearest.x * axis.y - nearest.y * axis.x).abs();
+    let reach = along * cos_half + across * sin_half + 1e-4 * (along.abs() + across);
+    squared >= limit * reach
+}
+
 /// The cone's answer for a rectangle whose nearest point lies outside the cone: the nearest
 /// point of their intersection, which lies on one of the cone's two edge rays.
 #[inline]
@@ -344,6 +376,41 @@ mod tests {
                 (None, Some(parry)) => prop_assert!(false, "missed a rectangle parry sees at {}", parry),
             }
         }
+
+        #[test]
+        fn the_off_axis_bound_never_rules_out_a_rectangle_the_cone_sees_within_the_limit(rectangle in arbitrary_rectangle(), angle in 0.0f32..std::f32::consts::TAU, half_deg in 1.0f32..89.0, limit in 0.5f32..150.0) {
+            let (half, axis) = (half_deg.to_radians(), direction(angle));
+            let edges = [rotate(direction(half), axis), rotate(direction(-half), axis)];
+            let apex = Point::origin();
+            let nearest = closest_point(&rectangle, apex) - apex;
+            let squared = nearest.norm_squared();
+            prop_assume!(squared > 1e-12 && !nearest_point_in_cone(nearest, squared, axis, half.cos()));
+            if off_axis_beyond(nearest, squared, axis, half.cos(), half.sin(), limit) {
+                let seen = cone_distance_off_axis(&rectangle, apex, axis, edges);
+                prop_assert!(seen.is_none_or(|distance| distance >= limit), "ruled out a rectangle seen at {:?} within {}", seen, limit);
+            }
+        }
+    }
+
+    #[test]
+    fn the_off_axis_bound_is_the_edge_hit_of_a_wall_beside_the_cone() {
+        // A long wall parallel to the axis, `gap` to its left: the cone's left edge meets it at
+        // `gap / sin(half)`, 17.3 in for a gap of 3 in and 34.6 in for 6 in (a 10 degree half).
+        let (half, axis) = (10f32.to_radians(), Vector::x());
+        let edges = [direction(half), direction(-half)];
+        for (gap, ruled_out) in [(3.0f32, false), (6.0, true)] {
+            let wall = Aabb::new(Point::new(-50.0, gap), Point::new(200.0, gap + 1.0));
+            let nearest = closest_point(&wall, Point::origin()) - Point::origin();
+            let squared = nearest.norm_squared();
+            assert!(!nearest_point_in_cone(nearest, squared, axis, half.cos()));
+            assert_eq!(off_axis_beyond(nearest, squared, axis, half.cos(), half.sin(), 30.0), ruled_out, "gap {gap}");
+            let seen = cone_distance_off_axis(&wall, Point::origin(), axis, edges).unwrap();
+            assert!((seen - gap / half.sin()).abs() < 1e-3, "{seen}");
+        }
+        // Behind the apex the bound rules a rectangle out at any range.
+        let behind = Aabb::new(Point::new(-20.0, -5.0), Point::new(-10.0, 5.0));
+        let nearest = closest_point(&behind, Point::origin()) - Point::origin();
+        assert!(off_axis_beyond(nearest, nearest.norm_squared(), axis, half.cos(), half.sin(), 1e6));
     }
 
     fn unit_square_at(x: f32, y: f32) -> Aabb {

@@ -3,7 +3,8 @@
 use crate::sim::body::RobotBody;
 use crate::sim::boxes::Boxes;
 use crate::sim::geometry::{
-    closest_point, cone_distance_off_axis, direction, nearest_point_in_cone, point_distance, rotate, Point, Vector,
+    closest_point, cone_distance_off_axis, direction, nearest_point_in_cone, off_axis_beyond, point_distance, rotate,
+    Point, Vector,
 };
 use crate::sim::world::World;
 use parry2d::bounding_volume::Aabb;
@@ -56,6 +57,7 @@ struct Cone {
     axis: Vector,
     edge_units: [Vector; 2],
     cos_half: f32,
+    sin_half: f32,
 }
 
 /// The nearest surface inside a cone among `shapes`, if closer than `range`. The result is the
@@ -77,6 +79,8 @@ fn nearest_in_cone(shapes: &[Aabb], cone: &Cone, turn: Vector, range: f32) -> Op
             Some(0.0)
         } else if nearest_point_in_cone(nearest, squared, cone.axis, cone.cos_half) {
             Some(squared.sqrt())
+        } else if off_axis_beyond(nearest, squared, cone.axis, cone.cos_half, cone.sin_half, limit) {
+            None
         } else {
             off_axis(shape, cone, turn)
         };
@@ -89,11 +93,12 @@ fn nearest_in_cone(shapes: &[Aabb], cone: &Cone, turn: Vector, range: f32) -> Op
     best
 }
 
-/// The cone test for a rectangle whose nearest point misses the cone: the common case on the
-/// original map (six of seven rectangles within a sonar's range get here: a wall beside the
-/// robot is within range of most of its sonars and on the axis of few). Out of line all the
-/// same: inlined, the loop hoisted the edges' reciprocals and ran short of registers, and a
-/// step took more instructions (6,195 against 6,115, callgrind, obelix6 on the original map).
+/// The cone test for a rectangle whose nearest point misses the cone and that
+/// [`off_axis_beyond`] could not rule out: on the original map a third of those whose nearest
+/// point misses (a wall beside the robot is within range of most of its sonars and on the axis
+/// of few, and the bound rules out the two thirds whose edge hit is out of range). Out of line:
+/// inlined, the loop hoisted the edges' reciprocals and ran short of registers, and a step took
+/// more instructions (6,195 against 6,115, callgrind, obelix6 on the original map).
 #[inline(never)]
 fn off_axis(shape: &Aabb, cone: &Cone, turn: Vector) -> Option<f32> {
     let edges = [rotate(cone.edge_units[0], turn), rotate(cone.edge_units[1], turn)];
@@ -136,13 +141,20 @@ pub(crate) fn sense(
             axis: rotate(sonar.axis_unit, turn),
             edge_units: sonar.edge_units,
             cos_half: body.cone_half_cos,
+            sin_half: body.cone_half_sin,
         };
         let distance = nearest_in_cone(shapes, &cone, turn, range);
         if let Some(bin) = sonar_reading(body, distance) {
             bits |= 1 << (unit as u32 * bins + bin as u32);
         }
     }
-    let bump_cone = Cone { apex: position, axis: turn, edge_units: body.bump_edge_units, cos_half: body.bump_half_cos };
+    let bump_cone = Cone {
+        apex: position,
+        axis: turn,
+        edge_units: body.bump_edge_units,
+        cos_half: body.bump_half_cos,
+        sin_half: body.bump_half_sin,
+    };
     let bump_reach = body.radius + body.bump_range;
     if nearest_in_cone(shapes, &bump_cone, turn, bump_reach).is_some() {
         bits |= 1 << body.bump_bit;
