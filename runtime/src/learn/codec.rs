@@ -31,6 +31,13 @@ struct KeyChunk {
     shift: u32,
     mask: u32,
     share: Vec<u32>,
+    /// Per reading of the chunk, what each one-bit neighbour adds to the key (wrapping), unit
+    /// by unit and bin by bin, `width` slots per reading of which the first
+    /// `neighbour_counts[reading]` are used: the Hamming(1) spread of every update reads its
+    /// keys from here instead of working out each unit's digit (a third of the learner's step).
+    neighbour_deltas: Vec<u32>,
+    neighbour_counts: Vec<u8>,
+    width: usize,
 }
 
 /// The key share of a chunk's readings, from the digit of each unit and its weight.
@@ -53,7 +60,41 @@ fn key_chunks(units: usize, bins: usize, unit_weight: &[u32], digit_of_reading: 
                         .unwrap_or(u32::MAX)
                 })
                 .collect();
-            KeyChunk { shift: (first * bins) as u32, mask: (1 << width) - 1, share }
+            let mut neighbour_deltas = vec![0u32; (1usize << width) * width];
+            let mut neighbour_counts = vec![0u8; 1usize << width];
+            for bits in 0..1u32 << width {
+                let slots = &mut neighbour_deltas[bits as usize * width..][..width];
+                let mut used = 0;
+                for offset in 0..count {
+                    let reading = (bits >> (offset * bins)) & ((1 << bins) - 1);
+                    // A unit with two bins on has no key; its state is never spread from, and
+                    // it is read as no reading, as the digit-by-digit enumeration does.
+                    let digit = match digit_of_reading[reading as usize] {
+                        u8::MAX => 0,
+                        digit => u32::from(digit),
+                    };
+                    let weight = unit_weight[first + offset];
+                    if digit == 0 {
+                        for bin in 0..bins as u32 {
+                            slots[used] = (bin + 1).wrapping_mul(weight);
+                            used += 1;
+                        }
+                    } else {
+                        // Only clearing the unit's bin stays reachable; setting another makes two bins on.
+                        slots[used] = 0u32.wrapping_sub(digit * weight);
+                        used += 1;
+                    }
+                }
+                neighbour_counts[bits as usize] = used as u8;
+            }
+            KeyChunk {
+                shift: (first * bins) as u32,
+                mask: (1 << width) - 1,
+                share,
+                neighbour_deltas,
+                neighbour_counts,
+                width,
+            }
         })
         .collect()
 }
@@ -101,17 +142,11 @@ impl StateCodec {
     /// `MAX_STATE_BITS` (30) of them.
     pub(crate) fn hamming_one_keys(&self, state: u32, key: u32, keys: &mut [u32; 32]) -> usize {
         let mut count = 0;
-        for (unit, weight) in self.unit_weight.iter().enumerate() {
-            let digit = self.digit(state, unit).unwrap_or(0);
-            let base = key - digit * weight;
-            if digit == 0 {
-                for bin in 0..self.bins as u32 {
-                    keys[count] = base + (bin + 1) * weight;
-                    count += 1;
-                }
-            } else {
-                // Only clearing the unit's bin stays reachable; setting another makes two bins on.
-                keys[count] = base;
+        for chunk in &self.key_chunks {
+            let reading = ((state >> chunk.shift) & chunk.mask) as usize;
+            let used = usize::from(chunk.neighbour_counts[reading]);
+            for delta in &chunk.neighbour_deltas[reading * chunk.width..][..used] {
+                keys[count] = key.wrapping_add(*delta);
                 count += 1;
             }
         }

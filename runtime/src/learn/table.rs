@@ -18,6 +18,30 @@ pub(crate) enum QTable {
     Sparse { actions: usize, rows: FxHashMap<u32, (Row, u8)> },
 }
 
+/// [`QTable::nudge`] in a sparse table: a row is made only once a value changes.
+#[inline(never)]
+fn nudge_sparse(rows: &mut FxHashMap<u32, (Row, u8)>, key: u32, action: usize, target: f32, rate: f32) {
+    match rows.get_mut(&key) {
+        Some((row, marks)) => {
+            let current = row[action];
+            let new = current + rate * (target - current);
+            if new != current {
+                row[action] = new;
+                *marks |= 1 << action;
+            }
+        }
+        None => {
+            let current = 0.0;
+            let new = current + rate * (target - current);
+            if new != current {
+                let mut row = [0.0; MAX_ACTIONS];
+                row[action] = new;
+                rows.insert(key, (row, 1 << action));
+            }
+        }
+    }
+}
+
 /// One dense entry moved a fraction `rate` of the way to `target`, its change recorded; an
 /// index past the table (a key no state has) is ignored.
 #[inline]
@@ -58,6 +82,7 @@ impl QTable {
     /// The stored values of a key's row, one per action, without copying them; `None` when the
     /// key has no row (every value zero). The step loop reads rows this way: a copy of a row of
     /// run-time length was a `memcpy` call, several a step.
+    #[inline]
     pub(crate) fn stored_row(&self, key: u32) -> Option<&[f32]> {
         match self {
             QTable::Dense { actions, values, .. } => {
@@ -69,44 +94,33 @@ impl QTable {
     }
 
     /// Q(key, action).
+    #[inline]
     pub(crate) fn value(&self, key: u32, action: usize) -> f32 {
         self.stored_row(key).map_or(0.0, |row| row[action])
     }
 
-    /// The greatest value of a key's row: zero for a row never written. `f32::max`, as over a
-    /// copied row, so that the result is the same bits.
+    /// The greatest value of a key's row: zero for a row never written. By comparison rather
+    /// than `f32::max`, whose care for NaN cost five instructions a value (six rows a step): no
+    /// value is NaN (learning keeps them finite, table files are checked), and the two differ
+    /// only in which zero they return of `-0.0` and `0.0`, which no target can tell apart.
+    #[inline]
     pub(crate) fn best_value(&self, key: u32) -> f32 {
         match self.stored_row(key) {
-            Some(row) => row.iter().copied().fold(f32::NEG_INFINITY, f32::max),
+            Some(row) => row.iter().fold(f32::NEG_INFINITY, |best, value| if *value > best { *value } else { best }),
             None => 0.0,
         }
     }
 
     /// Moves Q(key, action) a fraction `rate` of the way to `target`, and records a change.
+    /// Inlined for the dense table (a call of its own was a third of its cost, six a step);
+    /// the sparse table's hash-map work stays out of line.
+    #[inline]
     pub(crate) fn nudge(&mut self, key: u32, action: usize, target: f32, rate: f32) {
         match self {
             QTable::Dense { actions, values, changed } => {
                 nudge_dense(values, changed, key as usize * *actions + action, target, rate);
             }
-            QTable::Sparse { rows, .. } => match rows.get_mut(&key) {
-                Some((row, marks)) => {
-                    let current = row[action];
-                    let new = current + rate * (target - current);
-                    if new != current {
-                        row[action] = new;
-                        *marks |= 1 << action;
-                    }
-                }
-                None => {
-                    let current = 0.0;
-                    let new = current + rate * (target - current);
-                    if new != current {
-                        let mut row = [0.0; MAX_ACTIONS];
-                        row[action] = new;
-                        rows.insert(key, (row, 1 << action));
-                    }
-                }
-            },
+            QTable::Sparse { rows, .. } => nudge_sparse(rows, key, action, target, rate),
         }
     }
 
@@ -118,14 +132,20 @@ impl QTable {
             admitted.is_empty() || admitted.get(key as usize / 64).is_some_and(|word| word & (1 << (key % 64)) != 0)
         };
         match self {
+            // Without admission marks (the common case) the loop tests none.
+            QTable::Dense { actions, values, changed } if admitted.is_empty() => {
+                for key in keys {
+                    nudge_dense(values, changed, *key as usize * *actions + action, target, rate);
+                }
+            }
             QTable::Dense { actions, values, changed } => {
                 for key in keys.iter().filter(|key| admits(**key)) {
                     nudge_dense(values, changed, *key as usize * *actions + action, target, rate);
                 }
             }
-            QTable::Sparse { .. } => {
+            QTable::Sparse { rows, .. } => {
                 for key in keys.iter().filter(|key| admits(**key)) {
-                    self.nudge(*key, action, target, rate);
+                    nudge_sparse(rows, *key, action, target, rate);
                 }
             }
         }
