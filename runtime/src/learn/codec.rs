@@ -99,6 +99,31 @@ fn key_chunks(units: usize, bins: usize, unit_weight: &[u32], digit_of_reading: 
         .collect()
 }
 
+/// The dense keys of the last two percepts asked for, so that a move computes each percept's
+/// key once: the greedy choice, the update (its state and next state) and the measures all ask
+/// for it, and each move's new percept is the next move's state. Each entry is keyed by its
+/// percept, so the memo never answers for another one, whatever the order of the questions.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct DenseKeyMemo {
+    entries: [Option<(u32, Option<u32>)>; 2],
+    /// The slot written last; a new percept replaces the other one.
+    newest: usize,
+}
+
+impl DenseKeyMemo {
+    pub(crate) fn key(&mut self, codec: &StateCodec, state: u32) -> Option<u32> {
+        for (known, key) in self.entries.iter().flatten() {
+            if *known == state {
+                return *key;
+            }
+        }
+        let key = codec.dense_key(state);
+        self.newest ^= 1;
+        self.entries[self.newest] = Some((state, key));
+        key
+    }
+}
+
 impl StateCodec {
     pub fn from_profile(profile: &RobotProfile) -> StateCodec {
         let (units, bins) = (profile.sonar.units.len(), profile.sonar.bins.len());
@@ -299,6 +324,17 @@ mod tests {
             assert_eq!(codec.dense_key(state), expected, "state {state:#x}");
         }
         assert_eq!(codec.dense_key(1 << codec.state_bits), None);
+    }
+
+    #[test]
+    fn the_key_memo_answers_as_the_codec_whatever_the_order_of_the_questions() {
+        let (codec, _) = codec();
+        let mut memo = DenseKeyMemo::default();
+        let states = [0u32, 1 << 6, 0b11 << 6, 1 << 16, 1 << 6, 0, 1 << 30, 1 << 16, 1 << 16, 0b11 << 6, 5];
+        for (index, state) in states.iter().cycle().take(200).enumerate() {
+            let state = state ^ ((index as u32 % 7) << 2);
+            assert_eq!(memo.key(&codec, state), codec.dense_key(state), "state {state:#x}");
+        }
     }
 
     #[test]

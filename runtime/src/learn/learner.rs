@@ -18,6 +18,15 @@ pub(crate) struct Transition {
     pub(crate) next: u32,
 }
 
+/// The dense keys of a move's state and next state (`None` for a state no sensor makes),
+/// computed once per move by the agent: a learner keyed by dense state reads its keys here
+/// instead of computing them again; others ignore them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) struct DenseKeys {
+    pub(crate) state: Option<u32>,
+    pub(crate) next: Option<u32>,
+}
+
 /// What a learner's keys mean, so that learned values are only ever loaded into a learner that
 /// reads them the same way. Written in table files as `dense-states`, `reduced-N`, `clusters`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -213,9 +222,10 @@ impl Learner {
     }
 
     /// The greedy action; `forward` when the row is all zero (never seen), as in [M97].
-    pub(crate) fn greedy(&self, codec: &StateCodec, state: u32, forward: usize) -> usize {
+    /// `dense_key` is the state's dense key.
+    pub(crate) fn greedy(&self, codec: &StateCodec, state: u32, dense_key: Option<u32>, forward: usize) -> usize {
         match &self.model {
-            Model::Table { table, keying } => key_of(codec, keying, state)
+            Model::Table { table, keying } => key_given(codec, keying, state, dense_key)
                 .and_then(|key| table.stored_row(key))
                 .map_or(forward, |row| greedy_in(row, forward)),
             Model::Clusters(clusters) => greedy_in(&clusters.values(state)[..self.actions], forward),
@@ -228,14 +238,14 @@ impl Learner {
     /// moves into the past). Under `percolate = across` with a backup depth, returns the
     /// update's temporal-difference error, which the agent carries to other behaviors' moves;
     /// otherwise `None`, and the error is not computed (it costs a lookup every step).
-    pub(crate) fn learn(&mut self, codec: &StateCodec, transition: Transition) -> Option<f32> {
+    pub(crate) fn learn(&mut self, codec: &StateCodec, transition: Transition, dense: DenseKeys) -> Option<f32> {
         let (beta, gamma) = (self.settings.beta as f32, self.settings.gamma as f32);
-        // Table keys are computed once per move and kept with it for the percolation replays.
+        // Table keys are found once per move and kept with it for the percolation replays.
         let keyed = match &self.model {
             Model::Table { keying, .. } => Keyed {
                 transition,
-                state_key: key_of(codec, keying, transition.state),
-                next_key: key_of(codec, keying, transition.next),
+                state_key: key_given(codec, keying, transition.state, dense.state),
+                next_key: key_given(codec, keying, transition.next, dense.next),
             },
             Model::Clusters(_) => Keyed { transition, state_key: None, next_key: None },
         };
@@ -369,8 +379,14 @@ fn greedy_in(row: &[f32], forward: usize) -> usize {
 }
 
 fn key_of(codec: &StateCodec, keying: &Keying, state: u32) -> Option<u32> {
+    key_given(codec, keying, state, codec.dense_key(state))
+}
+
+/// A state's table key, given its dense key.
+#[inline]
+fn key_given(codec: &StateCodec, keying: &Keying, state: u32, dense_key: Option<u32>) -> Option<u32> {
     match keying {
-        Keying::Dense { .. } => codec.dense_key(state),
+        Keying::Dense { .. } => dense_key,
         Keying::Reduced { .. } => Some(codec.reduced_code(state)),
     }
 }
@@ -417,6 +433,12 @@ mod tests {
         StateCodec::from_profile(&ProfileLibrary::default().find("obelix").unwrap().unwrap())
     }
 
+    /// One move learned, its dense keys computed here as the agent computes them.
+    fn learn(learner: &mut Learner, codec: &StateCodec, transition: Transition) -> Option<f32> {
+        let dense = DenseKeys { state: codec.dense_key(transition.state), next: codec.dense_key(transition.next) };
+        learner.learn(codec, transition, dense)
+    }
+
     fn settings(generalize: Generalize, backup: u32) -> LearnerSettings {
         // Spread to every neighbour, so that each neighbour's update can be checked by hand.
         LearnerSettings { beta: 0.5, gamma: 0.9, generalize, backup, spread: Spread::All, ..LearnerSettings::default() }
@@ -429,16 +451,16 @@ mod tests {
         // Q(s, forward) = 0 + 0.5 * (3 + 0.9 * 0 - 0) = 1.5; then with Q(t, left22) = 1.5 known,
         // Q(t', forward) from a move into t: 0.5 * (-1 + 0.9 * 1.5) = 0.175.
         let (s, t) = (1 << 6, 1 << 16);
-        learner.learn(&codec, Transition { state: s, action: 0, reward: 3.0, next: t });
+        learn(&mut learner, &codec, Transition { state: s, action: 0, reward: 3.0, next: t });
         assert_eq!(learner.values(&codec, s)[0], 1.5);
-        learner.learn(&codec, Transition { state: t, action: 1, reward: 3.0, next: 0 });
+        learn(&mut learner, &codec, Transition { state: t, action: 1, reward: 3.0, next: 0 });
         assert_eq!(learner.values(&codec, t)[1], 1.5);
-        learner.learn(&codec, Transition { state: 0, action: 0, reward: -1.0, next: t });
+        learn(&mut learner, &codec, Transition { state: 0, action: 0, reward: -1.0, next: t });
         assert!((learner.values(&codec, 0)[0] - 0.175).abs() < 1e-6);
         assert_eq!(learner.entries_changed(), 3);
-        assert_eq!(learner.greedy(&codec, s, 0), 0);
-        assert_eq!(learner.greedy(&codec, 1 << 4, 0), 0, "an unseen state picks forward");
-        assert_eq!(learner.greedy(&codec, t, 0), 1);
+        assert_eq!(learner.greedy(&codec, s, codec.dense_key(s), 0), 0);
+        assert_eq!(learner.greedy(&codec, 1 << 4, codec.dense_key(1 << 4), 0), 0, "an unseen state picks forward");
+        assert_eq!(learner.greedy(&codec, t, codec.dense_key(t), 0), 1);
     }
 
     #[test]
@@ -446,7 +468,7 @@ mod tests {
         let codec = codec();
         let mut learner = Learner::new(&settings(Generalize::Hamming { radius: 1 }, 0), &codec, 5);
         let s = (1 << 6) | (1 << 16);
-        learner.learn(&codec, Transition { state: s, action: 2, reward: 1.0, next: 0 });
+        learn(&mut learner, &codec, Transition { state: s, action: 2, reward: 1.0, next: 0 });
         // The state itself and its 17 reachable one-bit neighbours (see the codec's test).
         assert_eq!(learner.entries_changed(), 18);
         assert_eq!(learner.values(&codec, 1 << 16)[2], 0.5);
@@ -462,10 +484,10 @@ mod tests {
         existing.spread = Spread::Existing;
         let mut learner = Learner::new(&existing, &codec, 5);
         let (s, neighbour) = (1 << 6, 0);
-        learner.learn(&codec, Transition { state: s, action: 0, reward: 2.0, next: 1 << 2 });
+        learn(&mut learner, &codec, Transition { state: s, action: 0, reward: 2.0, next: 1 << 2 });
         assert_eq!(learner.entries_changed(), 1, "no neighbour exists yet");
-        learner.learn(&codec, Transition { state: neighbour, action: 1, reward: 2.0, next: neighbour });
-        learner.learn(&codec, Transition { state: s, action: 0, reward: 2.0, next: neighbour });
+        learn(&mut learner, &codec, Transition { state: neighbour, action: 1, reward: 2.0, next: neighbour });
+        learn(&mut learner, &codec, Transition { state: s, action: 0, reward: 2.0, next: neighbour });
         // Now the neighbour exists (updated for action 1), so the spread reaches its action 0.
         assert!(learner.values(&codec, neighbour)[0] > 0.0);
         assert!(learner.values(&codec, 1 << 4)[0] == 0.0, "a neighbour never updated stays untouched");
@@ -476,7 +498,7 @@ mod tests {
         let codec = codec();
         let weighted = Generalize::WeightedHamming { radius: 2, bump: 5, stuck: 5, near: 2, other: 1 };
         let mut learner = Learner::new(&settings(weighted, 0), &codec, 5);
-        learner.learn(&codec, Transition { state: 0, action: 0, reward: 2.0, next: 0 });
+        learn(&mut learner, &codec, Transition { state: 0, action: 0, reward: 2.0, next: 0 });
         // Code 0 and its 10 neighbours (4 near flips, 3 single and 3 double far flips).
         assert_eq!(learner.entries_changed(), 11);
         // Unit 3 near and unit 4 near both map to the front-centre near bit: the same key.
@@ -491,16 +513,16 @@ mod tests {
         let mut learner = Learner::new(&settings(Generalize::None, 5), &codec, 5);
         let (a, b, c) = (1 << 0, 1 << 2, 1 << 4);
         // Move a -> b with reward 0, then b -> c with reward 2.
-        learner.learn(&codec, Transition { state: a, action: 0, reward: 0.0, next: b });
+        learn(&mut learner, &codec, Transition { state: a, action: 0, reward: 0.0, next: b });
         assert_eq!(learner.values(&codec, a)[0], 0.0);
-        learner.learn(&codec, Transition { state: b, action: 0, reward: 2.0, next: c });
+        learn(&mut learner, &codec, Transition { state: b, action: 0, reward: 2.0, next: c });
         // Q(b) = 0.5 * 2 = 1; percolation replays a -> b: Q(a) = 0.5 * (0 + 0.9 * 1) = 0.45.
         assert_eq!(learner.values(&codec, b)[0], 1.0);
         assert!((learner.values(&codec, a)[0] - 0.45).abs() < 1e-6);
         // Without backup the reward stays one step deep.
         let mut plain = Learner::new(&settings(Generalize::None, 0), &codec, 5);
-        plain.learn(&codec, Transition { state: a, action: 0, reward: 0.0, next: b });
-        plain.learn(&codec, Transition { state: b, action: 0, reward: 2.0, next: c });
+        learn(&mut plain, &codec, Transition { state: a, action: 0, reward: 0.0, next: b });
+        learn(&mut plain, &codec, Transition { state: b, action: 0, reward: 2.0, next: c });
         assert_eq!(plain.values(&codec, a)[0], 0.0);
     }
 
@@ -515,8 +537,8 @@ mod tests {
         for index in 0..500u32 {
             let next = [0, 1 << 0, 1 << 3, (1 << 6) | (1 << 16), 1 << 17, 1 << 9][(index as usize * 7) % 6];
             let transition = Transition { state, action: (index % 5) as usize, reward: (index % 3) as f32 - 1.0, next };
-            dense.learn(&codec, transition);
-            sparse.learn(&codec, transition);
+            learn(&mut dense, &codec, transition);
+            learn(&mut sparse, &codec, transition);
             state = next;
         }
         let (Model::Table { table: a, .. }, Model::Table { table: b, .. }) = (&dense.model, &sparse.model) else {

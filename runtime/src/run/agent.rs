@@ -3,8 +3,8 @@
 //! [`Agent::observe`] rewards that behavior for what happened and lets it learn. The trial loop
 //! never reaches into a behavior.
 
-use crate::learn::codec::StateCodec;
-use crate::learn::learner::{Learner, Transition};
+use crate::learn::codec::{DenseKeyMemo, StateCodec};
+use crate::learn::learner::{DenseKeys, Learner, Transition};
 use crate::run::arbitration::Arbiter;
 use crate::run::predicate::{Compiled, Moment3};
 use crate::run::reward::RewardRules;
@@ -20,6 +20,8 @@ pub struct Agent {
     behaviors: Vec<Behavior>,
     arbiter: Arbiter,
     codec: StateCodec,
+    /// The latest percepts' dense keys, each computed once.
+    keys: DenseKeyMemo,
     forward: usize,
     actions: usize,
     /// Moves since the behavior in control last moved forward unobstructed, for stall limits.
@@ -130,6 +132,7 @@ impl Agent {
             behaviors,
             arbiter: Arbiter::from_plan(plan),
             codec,
+            keys: DenseKeyMemo::default(),
             forward: plan.forward_action,
             actions,
             without_forward: 0,
@@ -160,7 +163,8 @@ impl Agent {
         let Some(behavior) = active else {
             return Decision { active, action: self.forward, stalled: false, reason };
         };
-        let mut action = self.act(behavior, moment, rng);
+        let now_key = self.keys.key(&self.codec, moment.now);
+        let mut action = self.act(behavior, moment, now_key, rng);
         let mut stalled = false;
         if let Some(limit) = self.behaviors[behavior].stall_limit {
             if self.without_forward >= limit {
@@ -190,7 +194,11 @@ impl Agent {
         let mut across = None;
         if let (Controller::Learned(learner), Some(reward)) = (&mut self.behaviors[behavior].controller, reward) {
             let transition = Transition { state: next.before, action: decision.action, reward, next: next.now };
-            if let Some(error) = learner.learn(&self.codec, transition) {
+            let dense = DenseKeys {
+                state: self.keys.key(&self.codec, next.before),
+                next: self.keys.key(&self.codec, next.now),
+            };
+            if let Some(error) = learner.learn(&self.codec, transition, dense) {
                 let settings = &learner.settings;
                 across = Some((error, settings.beta as f32, settings.gamma as f32, settings.backup as usize));
             }
@@ -216,15 +224,20 @@ impl Agent {
         }
     }
 
-    /// The action `behavior` picks in the latest transition's state.
-    fn act<R: Rng>(&self, behavior: usize, moment: &Moment3, rng: &mut R) -> usize {
+    /// The dense key of a percept (`None` for one no sensor makes), from the memo of the latest.
+    pub(crate) fn dense_key(&mut self, state: u32) -> Option<u32> {
+        self.keys.key(&self.codec, state)
+    }
+
+    /// The action `behavior` picks in the latest transition's state, whose dense key is `now_key`.
+    fn act<R: Rng>(&self, behavior: usize, moment: &Moment3, now_key: Option<u32>, rng: &mut R) -> usize {
         match &self.behaviors[behavior].controller {
             Controller::Learned(learner) => {
                 let explore = learner.settings.explore;
                 if explore > 0.0 && rng.random::<f64>() < explore {
                     rng.random_range(0..self.actions)
                 } else {
-                    learner.greedy(&self.codec, moment.now, self.forward)
+                    learner.greedy(&self.codec, moment.now, now_key, self.forward)
                 }
             }
             Controller::Random => rng.random_range(0..self.actions),

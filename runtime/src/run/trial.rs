@@ -75,7 +75,7 @@ pub(crate) fn run_trials(
             let moved_forward = decision.action == plan.forward_action && !outcome.stuck;
             let reward = agent.observe(&decision, &next, moved_forward);
             if let Some(behavior) = decision.active {
-                tallies[behavior].record(codec.dense_key(next.before), reward);
+                tallies[behavior].record(agent.dense_key(next.before), reward);
             }
             robot.moves += 1;
             robot.distance_in += f64::from(outcome.distance);
