@@ -131,9 +131,14 @@ pub(crate) fn sense(
         }
     });
     let shapes: &[Aabb] = nearby;
+    let mut bits = if stuck { 1 << body.stuck_bit } else { 0u32 };
+    // Nothing within reach: no sonar reads and BUMP is off, so the cones (about fifty
+    // instructions each to turn to the heading) and the heading's sine and cosine are skipped.
+    if shapes.is_empty() {
+        return Percept(bits);
+    }
     let bins = body.bins.len() as u32;
     let range = body.sonar_range();
-    let mut bits = 0u32;
     let turn = direction(heading);
     for (unit, sonar) in body.sonars.iter().enumerate() {
         let cone = Cone {
@@ -158,9 +163,6 @@ pub(crate) fn sense(
     let bump_reach = body.radius + body.bump_range;
     if nearest_in_cone(shapes, &bump_cone, turn, bump_reach).is_some() {
         bits |= 1 << body.bump_bit;
-    }
-    if stuck {
-        bits |= 1 << body.stuck_bit;
     }
     Percept(bits)
 }
