@@ -254,8 +254,8 @@ impl Learner {
         let error = across.then(|| self.target(&keyed, gamma) - self.value(codec, &keyed));
         self.update(codec, keyed, beta, gamma, true);
         if depth > 0 && self.settings.percolate == Percolate::Own {
-            for index in (0..self.recent.len).rev() {
-                let earlier = self.recent.moves[index];
+            for back in 0..self.recent.len {
+                let earlier = self.recent.back(back);
                 self.update(codec, earlier, beta, gamma, false);
             }
             self.recent.push(keyed, depth);
@@ -399,28 +399,35 @@ struct Keyed {
     next_key: Option<u32>,
 }
 
-/// The last few moves of one behavior, in a fixed array (no allocation per move).
+/// The last few moves of one behavior, in a fixed ring (no allocation or shifting per move).
 #[derive(Debug, Clone)]
 struct RecentMoves {
-    moves: [Keyed; 64],
+    moves: [Keyed; RECENT_MOVES],
+    /// Where the newest move is.
+    newest: usize,
     len: usize,
 }
 
+/// The most moves a behavior's percolation reaches back (a plan's `backup` is at most this).
+const RECENT_MOVES: usize = 64;
+
 impl Default for RecentMoves {
     fn default() -> RecentMoves {
-        RecentMoves { moves: [Keyed::default(); 64], len: 0 }
+        RecentMoves { moves: [Keyed::default(); RECENT_MOVES], newest: 0, len: 0 }
     }
 }
 
 impl RecentMoves {
+    /// Keeps `transition` as the newest move, and the `depth - 1` before it.
     fn push(&mut self, transition: Keyed, depth: usize) {
-        let depth = depth.min(self.moves.len());
-        if self.len == depth {
-            self.moves.copy_within(1..depth, 0);
-            self.len -= 1;
-        }
-        self.moves[self.len] = transition;
-        self.len += 1;
+        self.newest = (self.newest + 1) % RECENT_MOVES;
+        self.moves[self.newest] = transition;
+        self.len = (self.len + 1).min(depth.min(RECENT_MOVES));
+    }
+
+    /// The move `back` moves before the newest (0 the newest itself).
+    fn back(&self, back: usize) -> Keyed {
+        self.moves[(self.newest + RECENT_MOVES - back) % RECENT_MOVES]
     }
 }
 
