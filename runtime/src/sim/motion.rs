@@ -7,7 +7,7 @@
 //! short of the full step.
 
 use crate::sim::boxes::Boxes;
-use crate::sim::geometry::{direction, disk_sweep, point_distance, rectangle_sweep, Point, Vector};
+use crate::sim::geometry::{disk_sweep, point_distance, rectangle_sweep, Point, Vector};
 use crate::sim::world::{BoxContact, World};
 use parry2d::math::Isometry;
 use parry2d::shape::{Ball, Cuboid};
@@ -71,16 +71,16 @@ fn box_motion(
     (normal + tangent / sideways * friction) * along
 }
 
-/// Moves the robot (and maybe one box) forward by up to `length`. `boxes` is updated in place.
+/// Moves the robot (and maybe one box) forward by up to `length` along `unit`, its heading's
+/// unit vector. `boxes` is updated in place.
 pub(crate) fn forward(
     world: &World,
     radius: f32,
     position: &mut Point,
-    heading: f32,
+    unit: Vector,
     boxes: &mut Boxes,
     length: f32,
 ) -> ForwardMove {
-    let unit = direction(heading);
     let start = *position;
     let mut free = length;
     // Only statics that meet the box around the swept disk can stop it.

@@ -105,8 +105,62 @@ fn off_axis(shape: &Aabb, cone: &Cone, turn: Vector) -> Option<f32> {
     cone_distance_off_axis(shape, cone.apex, cone.axis, edges)
 }
 
+/// Sensing's scratch space, kept in the simulator's state from step to step: a buffer, so that
+/// a step allocates nothing, and the sonar cones turned to the latest heading, so that they are
+/// turned again only when it changes (a forward move keeps it; turning eight cones took about
+/// fifty instructions a cone). Not part of the state: the percept is the same whatever it
+/// holds, for the robot body it is used with (a state is reset, and this forgotten, per body).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SensingScratch {
+    nearby: Vec<Aabb>,
+    frames: HeadingFrames,
+}
+
+/// The sonars' apex offsets from the robot's centre and their axes at one heading.
+#[derive(Debug, Clone, Default)]
+struct HeadingFrames {
+    /// The heading's bits; `None` before the first sensing or after [`SensingScratch::forget`].
+    heading: Option<u32>,
+    /// The heading's unit vector.
+    turn: Vector,
+    apex_offsets: Vec<Vector>,
+    axes: Vec<Vector>,
+}
+
+impl SensingScratch {
+    /// Forgets the cones' frames: for a state reset, perhaps for another body.
+    pub(crate) fn forget(&mut self) {
+        self.frames.heading = None;
+    }
+
+    /// The unit vector of `heading`, from the frames when they are turned to it: the same bits
+    /// as [`direction`], since that is how they were made.
+    pub(crate) fn heading_unit(&mut self, body: &RobotBody, heading: f32) -> Vector {
+        self.frames.turned(body, heading).turn
+    }
+}
+
+impl HeadingFrames {
+    fn turned(&mut self, body: &RobotBody, heading: f32) -> &HeadingFrames {
+        if self.heading != Some(heading.to_bits()) {
+            let turn = direction(heading);
+            // Sized once; then turned in place, which the heading's changes on about half the
+            // steps make worth a loop without capacity checks.
+            self.apex_offsets.resize(body.sonars.len(), Vector::zeros());
+            self.axes.resize(body.sonars.len(), Vector::zeros());
+            for ((offset, axis), sonar) in self.apex_offsets.iter_mut().zip(self.axes.iter_mut()).zip(&body.sonars) {
+                *offset = rotate(sonar.mount_unit, turn) * body.radius;
+                *axis = rotate(sonar.axis_unit, turn);
+            }
+            self.turn = turn;
+            self.heading = Some(heading.to_bits());
+        }
+        self
+    }
+}
+
 /// The full percept of a robot at `position` with `heading`, given whether its latest forward
-/// move was blocked. `nearby` is a buffer reused from step to step (its contents do not matter).
+/// move was blocked.
 pub(crate) fn sense(
     world: &World,
     body: &RobotBody,
@@ -114,8 +168,9 @@ pub(crate) fn sense(
     heading: f32,
     boxes: &Boxes,
     stuck: bool,
-    nearby: &mut Vec<Aabb>,
+    scratch: &mut SensingScratch,
 ) -> Percept {
+    let nearby = &mut scratch.nearby;
     // Gather once the shapes any sensor can reach from here, so that each of the nine cones
     // looks at a handful of shapes rather than the whole neighbourhood.
     let reach = body.radius + body.sonar_range().max(body.bump_range);
@@ -132,18 +187,20 @@ pub(crate) fn sense(
     });
     let shapes: &[Aabb] = nearby;
     let mut bits = if stuck { 1 << body.stuck_bit } else { 0u32 };
-    // Nothing within reach: no sonar reads and BUMP is off, so the cones (about fifty
-    // instructions each to turn to the heading) and the heading's sine and cosine are skipped.
+    // Nothing within reach: no sonar reads and BUMP is off, so the cones are not even turned.
     if shapes.is_empty() {
         return Percept(bits);
     }
     let bins = body.bins.len() as u32;
     let range = body.sonar_range();
-    let turn = direction(heading);
-    for (unit, sonar) in body.sonars.iter().enumerate() {
+    let frames = scratch.frames.turned(body, heading);
+    let turn = frames.turn;
+    for (unit, (sonar, (offset, axis))) in
+        body.sonars.iter().zip(frames.apex_offsets.iter().zip(&frames.axes)).enumerate()
+    {
         let cone = Cone {
-            apex: position + rotate(sonar.mount_unit, turn) * body.radius,
-            axis: rotate(sonar.axis_unit, turn),
+            apex: position + offset,
+            axis: *axis,
             edge_units: sonar.edge_units,
             cos_half: body.cone_half_cos,
             sin_half: body.cone_half_sin,
@@ -165,4 +222,34 @@ pub(crate) fn sense(
         bits |= 1 << body.bump_bit;
     }
     Percept(bits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use subsume_dsl::robot::ProfileLibrary;
+
+    #[test]
+    fn the_scratch_never_changes_a_percept_whatever_it_saw_before() {
+        let body = RobotBody::from_profile(&ProfileLibrary::default().find("obelix").unwrap().unwrap());
+        let text = "name = \"room\"\nunits = \"in\"\ncoverage_cell = 3.0\nbox_size = 12.0\n[arena]\nwidth = 120.0\n\
+                    height = 90.0\n[start]\nposition = [60.0, 45.0]\nheading = 0.0\n\
+                    [[obstacles]]\ncenter = [30.0, 60.0]\nsize = [10.0, 20.0]\n[[boxes]]\ncenter = [80.0, 40.0]\n";
+        let world = World::from_toml("room.toml", text, &body).unwrap();
+        let boxes = Boxes::at_start(&world);
+        let mut kept = SensingScratch::default();
+        let mut seen = 0u32;
+        // Headings that repeat (so the kept frames are reused) and positions all over the room.
+        for index in 0..4_000u32 {
+            let heading = [0.0f32, 0.4, 0.4, 1.9, 3.3, 3.3, 5.0][index as usize % 7] + (index / 700) as f32 * 0.01;
+            let position = Point::new(8.0 + (index * 37 % 104) as f32, 8.0 + (index * 53 % 74) as f32);
+            let stuck = index % 5 == 0;
+            let with_kept = sense(&world, &body, position, heading, &boxes, stuck, &mut kept);
+            let fresh = sense(&world, &body, position, heading, &boxes, stuck, &mut SensingScratch::default());
+            assert_eq!(with_kept, fresh, "step {index}");
+            seen |= with_kept.bits();
+        }
+        // The walk saw every sonar bin, BUMP and STUCK at some point, so the comparison meant something.
+        assert_eq!(seen.count_ones(), body.sonars.len() as u32 * body.bins.len() as u32 + 2);
+    }
 }

@@ -7,7 +7,7 @@ use crate::sim::boxes::Boxes;
 use crate::sim::coverage::CoverageGrid;
 use crate::sim::geometry::{Point, Vector};
 use crate::sim::motion::forward;
-use crate::sim::sensors::{sense, Percept};
+use crate::sim::sensors::{sense, Percept, SensingScratch};
 use crate::sim::world::{StartHeading, World};
 use rand::Rng;
 use std::f32::consts::TAU;
@@ -26,8 +26,8 @@ pub struct SimState {
     /// The box of the latest forward contact, so that resting against a box is one touch.
     last_contact: Option<usize>,
     pub percept: Percept,
-    /// Scratch space for sensing, kept so that a step allocates nothing; not part of the state.
-    nearby: Vec<parry2d::bounding_volume::Aabb>,
+    /// Scratch space for sensing (see [`SensingScratch`]); not part of the state.
+    sensing: SensingScratch,
 }
 
 /// What one step did.
@@ -71,15 +71,16 @@ pub fn reset<R: Rng>(world: &World, body: &RobotBody, rng: &mut R, reuse: Option
             coverage: CoverageGrid::new(world.width, world.height, world.coverage_cell),
             last_contact: None,
             percept: Percept::default(),
-            nearby: Vec::new(),
+            sensing: SensingScratch::default(),
         },
     };
     state.position = world.start_position;
     state.heading = heading;
     state.stuck = false;
     state.last_contact = None;
+    state.sensing.forget();
     state.coverage.sweep(state.position, state.position, world.coverage_radius);
-    state.percept = sense(world, body, state.position, state.heading, &state.boxes, false, &mut state.nearby);
+    state.percept = sense(world, body, state.position, state.heading, &state.boxes, false, &mut state.sensing);
     state
 }
 
@@ -94,7 +95,8 @@ pub fn step(world: &World, body: &RobotBody, state: &mut SimState, action: usize
         }
         Motion::Forward(length) => {
             let from = state.position;
-            let moved = forward(world, body.radius, &mut state.position, state.heading, &mut state.boxes, length);
+            let unit = state.sensing.heading_unit(body, state.heading);
+            let moved = forward(world, body.radius, &mut state.position, unit, &mut state.boxes, length);
             state.stuck = moved.blocked;
             outcome.distance = moved.advance;
             outcome.moved = moved.advance > 0.0;
@@ -113,7 +115,7 @@ pub fn step(world: &World, body: &RobotBody, state: &mut SimState, action: usize
         }
     }
     outcome.stuck = state.stuck;
-    state.percept = sense(world, body, state.position, state.heading, &state.boxes, state.stuck, &mut state.nearby);
+    state.percept = sense(world, body, state.position, state.heading, &state.boxes, state.stuck, &mut state.sensing);
     outcome.percept = state.percept;
     outcome
 }
