@@ -16,9 +16,11 @@ pub(crate) type Vector = Vector2<f32>;
 ///
 /// `max(0.0)` before the cast, not `floor()`: for a non-negative number the cast's truncation
 /// is the floor, every negative number goes to cell 0 either way, and the x86-64 baseline has
-/// no floor instruction (`floor()` is a library call, about 3% of a step).
+/// no floor instruction (`floor()` is a library call, about 3% of a step). Cast to `u32`, whose
+/// saturating conversion takes half the instructions of `usize`'s: the same cell for every grid
+/// of fewer than 2^32 cells a side (a world's grids have at most a few million cells).
 pub(crate) fn grid_cell(coordinate: f32, cell: f32, count: usize) -> usize {
-    ((coordinate / cell).max(0.0) as usize).min(count - 1)
+    ((coordinate / cell).max(0.0) as u32 as usize).min(count - 1)
 }
 
 /// A rectangle from its centre and full size.
