@@ -45,13 +45,14 @@ impl CoverageGrid {
         let last_column = grid_cell(high_x, self.cell, self.columns);
         let first_row = grid_cell(low_y, self.cell, self.rows);
         let last_row = grid_cell(high_y, self.cell, self.rows);
-        for row in first_row..=last_row {
+        // Half-open ranges: an inclusive range's iterator tests for its end twice a turn.
+        for row in first_row..last_row + 1 {
             // Most of a step's rows were swept already: a row whose cells are all marked is
             // skipped word by word, without a test per cell.
             if self.all_marked(row * self.columns + first_column, row * self.columns + last_column) {
                 continue;
             }
-            for column in first_column..=last_column {
+            for column in first_column..last_column + 1 {
                 let index = row * self.columns + column;
                 let (word, bit) = (index / 64, 1u64 << (index % 64));
                 if self.marked[word] & bit != 0 {
@@ -71,16 +72,20 @@ impl CoverageGrid {
         self.newly.len() as u32
     }
 
-    /// Whether every cell from index `first` to `last` (inclusive) is marked.
+    /// Whether every cell from index `first` to `last` (inclusive) is marked: the first and last
+    /// words under masks, whole words between (a row of a sweep is one or two words, so the
+    /// common case is a single masked test, not a loop).
     fn all_marked(&self, first: usize, last: usize) -> bool {
         let (first_word, last_word) = (first / 64, last / 64);
-        (first_word..=last_word).all(|word| {
-            let low = if word == first_word { first % 64 } else { 0 };
-            let high = if word == last_word { last % 64 } else { 63 };
-            // Bits low..=high of the word.
-            let mask = (u64::MAX >> (63 - high)) & (u64::MAX << low);
-            self.marked[word] & mask == mask
-        })
+        // Bits from `first % 64` up, and bits up to `last % 64`, of their words.
+        let (from_first, to_last) = (u64::MAX << (first % 64), u64::MAX >> (63 - last % 64));
+        if first_word == last_word {
+            let mask = from_first & to_last;
+            return self.marked[first_word] & mask == mask;
+        }
+        self.marked[first_word] & from_first == from_first
+            && self.marked[first_word + 1..last_word].iter().all(|word| *word == u64::MAX)
+            && self.marked[last_word] & to_last == to_last
     }
 
     pub fn covered_cells(&self) -> u32 {

@@ -73,7 +73,9 @@ impl SpatialIndex {
         SpatialIndex { cell, columns, rows, starts, entries }
     }
 
-    /// Indices of the statics that can matter to a robot centred at `point`.
+    /// Indices of the statics that can matter to a robot centred at `point`. Inlined into
+    /// sensing and the forward move, which ask it every step.
+    #[inline]
     pub(crate) fn near(&self, point: Point) -> &[u32] {
         let column = grid_cell(point.x, self.cell, self.columns);
         let row = grid_cell(point.y, self.cell, self.rows);
