@@ -40,7 +40,24 @@ pub(crate) fn rotate(vector: Vector, by: Vector) -> Vector {
 
 /// The nearest point of a rectangle to `point` (the point itself when inside).
 pub(crate) fn closest_point(rectangle: &Aabb, point: Point) -> Point {
-    Point::new(point.x.clamp(rectangle.mins.x, rectangle.maxs.x), point.y.clamp(rectangle.mins.y, rectangle.maxs.y))
+    Point::new(
+        clamp_unchecked(point.x, rectangle.mins.x, rectangle.maxs.x),
+        clamp_unchecked(point.y, rectangle.mins.y, rectangle.maxs.y),
+    )
+}
+
+/// `value.clamp(low, high)` without its check that `low <= high` (which every rectangle's
+/// bounds are): the check was two compares and branches per call, and the sensing loop makes
+/// one call per cone and shape. The same result, NaN included.
+#[inline]
+fn clamp_unchecked(value: f32, low: f32, high: f32) -> f32 {
+    if value < low {
+        low
+    } else if value > high {
+        high
+    } else {
+        value
+    }
 }
 
 /// Distance from a point to a rectangle, zero inside.

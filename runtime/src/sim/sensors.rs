@@ -68,11 +68,12 @@ struct Cone {
 #[inline(always)]
 fn nearest_in_cone(shapes: &[Aabb], cone: &Cone, turn: Vector, range: f32) -> Option<f32> {
     let mut best: Option<f32> = None;
+    // The nearest distance so far (the range until something is found), and its square.
+    let (mut limit, mut limit_squared) = (range, range * range);
     for shape in shapes {
-        let limit = best.unwrap_or(range);
         let nearest = closest_point(shape, cone.apex) - cone.apex;
         let squared = nearest.norm_squared();
-        if squared >= limit * limit {
+        if squared >= limit_squared {
             continue;
         }
         let distance = if squared <= 1e-12 {
@@ -87,6 +88,7 @@ fn nearest_in_cone(shapes: &[Aabb], cone: &Cone, turn: Vector, range: f32) -> Op
         if let Some(distance) = distance {
             if distance < limit {
                 best = Some(distance);
+                (limit, limit_squared) = (distance, distance * distance);
             }
         }
     }
