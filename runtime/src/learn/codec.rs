@@ -34,7 +34,7 @@ struct KeyChunk {
     /// Per reading of the chunk, what each one-bit neighbour adds to the key (wrapping), unit
     /// by unit and bin by bin, `width` slots per reading of which the first
     /// `neighbour_counts[reading]` are used: the Hamming(1) spread of every update reads its
-    /// keys from here instead of working out each unit's digit (a third of the learner's step).
+    /// keys from here instead of working out each unit's digit (190 instructions a step before).
     neighbour_deltas: Vec<u32>,
     neighbour_counts: Vec<u8>,
     width: usize,

@@ -102,7 +102,7 @@ impl QTable {
     /// The greatest value of a key's row: zero for a row never written. By comparison rather
     /// than `f32::max`, whose care for NaN cost five instructions a value (six rows a step): no
     /// value is NaN (learning keeps them finite, table files are checked), and the two differ
-    /// only in which zero they return of `-0.0` and `0.0`, which no target can tell apart.
+    /// only in which zero they return of `-0.0` and `0.0`, which changes no value learned.
     #[inline]
     pub(crate) fn best_value(&self, key: u32) -> f32 {
         match self.stored_row(key) {
