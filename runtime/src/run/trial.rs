@@ -42,7 +42,9 @@ pub(crate) fn run_trials(
     let (bump, stuck) = (1u32 << experiment.profile().bump_bit(), 1u32 << experiment.profile().stuck_bit());
     let mut trace = record_trace.then(|| Trace::new(plan, experiment.profile(), world, protocol.seed));
     let mut state: Option<SimState> = None;
-    let mut moves = 0u64;
+    // Moves left until the next learning-curve point: a countdown rather than a remainder of the
+    // move count, whose 64-bit division was the slowest instruction of a step.
+    let mut until_curve_point = every;
     let mut trials_area = 0.0f64;
     for trial in 0..protocol.trials {
         if let Some(tables) = tables {
@@ -106,8 +108,9 @@ pub(crate) fn run_trials(
                 trial_trace.reasons.push(if decision.active.is_some() { decision.reason } else { NO_BEHAVIOR });
                 trial_trace.stalled.push(decision.stalled);
             }
-            moves += 1;
-            if moves.is_multiple_of(every) {
+            until_curve_point -= 1;
+            if until_curve_point == 0 {
+                until_curve_point = every;
                 for (points, tally) in curve.iter_mut().zip(&tallies) {
                     points.push(tally.average_reward());
                 }
