@@ -379,7 +379,10 @@ fn greedy_in(row: &[f32], forward: usize) -> usize {
 }
 
 fn key_of(codec: &StateCodec, keying: &Keying, state: u32) -> Option<u32> {
-    key_given(codec, keying, state, codec.dense_key(state))
+    match keying {
+        Keying::Dense { .. } => codec.dense_key(state),
+        Keying::Reduced { .. } => Some(codec.reduced_code(state)),
+    }
 }
 
 /// A state's table key, given its dense key.
