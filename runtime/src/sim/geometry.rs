@@ -33,7 +33,9 @@ pub fn direction(angle: f32) -> Vector {
     Vector::new(angle.cos(), angle.sin())
 }
 
-/// `vector` turned by the angle whose unit vector is `by` (a complex multiplication).
+/// `vector` turned by the angle whose unit vector is `by` (a complex multiplication). The cone
+/// lanes turn their cones with the same products; this scalar form is their tests' reference.
+#[cfg(test)]
 pub(crate) fn rotate(vector: Vector, by: Vector) -> Vector {
     Vector::new(vector.x * by.x - vector.y * by.y, vector.x * by.y + vector.y * by.x)
 }
@@ -47,8 +49,9 @@ pub(crate) fn closest_point(rectangle: &Aabb, point: Point) -> Point {
 }
 
 /// `value.clamp(low, high)` without its check that `low <= high` (which every rectangle's
-/// bounds are): the check was two compares and branches per call, and the sensing loop makes
-/// one call per cone and shape. The same result, NaN included.
+/// bounds are): the check was two compares and branches per call, and sensing makes one call
+/// per shape near the robot (and the scalar cone loop, one per cone and shape). The same
+/// result, NaN included.
 #[inline]
 fn clamp_unchecked(value: f32, low: f32, high: f32) -> f32 {
     if value < low {
@@ -97,14 +100,16 @@ pub(crate) fn ray_entry(rectangle: &Aabb, origin: Point, unit: Vector) -> Option
 
 /// The distance from `apex` to the nearest point of `rectangle` inside the cone of half-angle
 /// `cos_half` (as its cosine, below 1) around `axis`, if any point lies inside; `nearest` is the
-/// offset from the apex to the rectangle's closest point (the sensing loop computes it to cull
-/// by range first).
+/// offset from the apex to the rectangle's closest point (sensing computes it to cull by range
+/// first).
 ///
 /// Exact for a convex rectangle and a cone narrower than a half-plane: if the rectangle's
 /// nearest point to the apex lies in the cone, that is the answer; otherwise the nearest point
 /// of the intersection lies on one of the cone's two edge rays, where a slab test finds it.
-/// The sensing loop runs the same two stages itself ([`nearest_point_in_cone`], then
-/// [`cone_distance_off_axis`]); this composition is what the tests check against parry.
+/// Sensing runs these stages ([`nearest_point_in_cone`], [`off_axis_beyond`], then
+/// [`cone_distance_off_axis`]) four cones at a time in `cone_lanes`, tested bit for bit against
+/// a scalar loop made of these functions; they are its specification, compiled for the tests,
+/// and this composition is what the tests check against parry.
 #[cfg(test)]
 pub(crate) fn cone_distance_given_nearest(
     rectangle: &Aabb,
@@ -126,7 +131,7 @@ pub(crate) fn cone_distance_given_nearest(
 
 /// Whether the rectangle's nearest point, at offset `nearest` (of squared length `squared`)
 /// from the apex, lies in the cone: then its distance is the cone's answer for the rectangle.
-#[inline]
+#[cfg(test)]
 pub(crate) fn nearest_point_in_cone(nearest: Vector, squared: f32, axis: Vector, cos_half: f32) -> bool {
     // A small tolerance keeps an object exactly on the cone's edge inside it. Compared squared,
     // so that the square root is taken only for a point that is in the cone.
@@ -137,7 +142,7 @@ pub(crate) fn nearest_point_in_cone(nearest: Vector, squared: f32, axis: Vector,
 
 /// Whether a rectangle whose nearest point lies outside the cone has no point inside the cone
 /// nearer than `limit`, judged from that nearest point alone (offset `nearest` from the apex,
-/// of squared length `squared`): then the sensing loop skips [`cone_distance_off_axis`], whose
+/// of squared length `squared`): then sensing skips [`cone_distance_off_axis`], whose
 /// answer could not be taken. Conservative: `true` only when that answer is `None` or at least
 /// `limit`, so skipping it changes no reading.
 ///
@@ -152,7 +157,7 @@ pub(crate) fn nearest_point_in_cone(nearest: Vector, squared: f32, axis: Vector,
 /// margin, `1e-4 (|along| + across)` added to `k`, is a thousand times the rounding of the
 /// edges' directions (about 1e-7 radians) and of `k` itself, so that the float ray casts it
 /// stands for can never come out nearer than the bound.
-#[inline]
+#[cfg(test)]
 pub(crate) fn off_axis_beyond(
     nearest: Vector,
     squared: f32,
@@ -169,7 +174,7 @@ pub(crate) fn off_axis_beyond(
 
 /// The cone's answer for a rectangle whose nearest point lies outside the cone: the nearest
 /// point of their intersection, which lies on one of the cone's two edge rays.
-#[inline]
+#[cfg(test)]
 pub(crate) fn cone_distance_off_axis(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector; 2]) -> Option<f32> {
     // A rectangle wholly behind the apex, or wholly outside one edge, is not in the cone: a
     // separating-line test on its corners, much cheaper than the two ray casts below. The

@@ -2,10 +2,8 @@
 
 use crate::sim::body::RobotBody;
 use crate::sim::boxes::Boxes;
-use crate::sim::geometry::{
-    closest_point, cone_distance_off_axis, direction, nearest_point_in_cone, off_axis_beyond, point_distance, rotate,
-    Point, Vector,
-};
+use crate::sim::cone_lanes::{cone_count, Bounds, ConeQuad, TurnedQuad};
+use crate::sim::geometry::{direction, point_distance, Point, Vector};
 use crate::sim::world::World;
 use parry2d::bounding_volume::Aabb;
 
@@ -49,90 +47,37 @@ pub(crate) fn sonar_reading(body: &RobotBody, distance: Option<f32>) -> Option<u
     body.bins.iter().position(|(min, max)| distance >= *min && distance < *max)
 }
 
-/// One cone as the sensing loop sees it this step: its apex and axis turned to the robot's
-/// heading, and its two edges still at heading zero (turned only for the rectangles whose
-/// nearest point misses the cone, in [`off_axis`]).
-struct Cone {
-    apex: Point,
-    axis: Vector,
-    edge_units: [Vector; 2],
-    cos_half: f32,
-    sin_half: f32,
-}
-
-/// The nearest surface inside a cone among `shapes`, if closer than `range`. The result is the
-/// least distance found, so it does not depend on the order of the shapes.
-///
-/// Inlined into each of its two callers: called nine times a step, a call of its own cost a
-/// fifth of the sensing (arguments through memory, the edges' reciprocals computed up front).
-#[inline(always)]
-fn nearest_in_cone(shapes: &[Aabb], cone: &Cone, turn: Vector, range: f32) -> Option<f32> {
-    let mut best: Option<f32> = None;
-    // The nearest distance so far (the range until something is found), and its square.
-    let (mut limit, mut limit_squared) = (range, range * range);
-    for shape in shapes {
-        let nearest = closest_point(shape, cone.apex) - cone.apex;
-        let squared = nearest.norm_squared();
-        if squared >= limit_squared {
-            continue;
-        }
-        let distance = if squared <= 1e-12 {
-            Some(0.0)
-        } else if nearest_point_in_cone(nearest, squared, cone.axis, cone.cos_half) {
-            Some(squared.sqrt())
-        } else if off_axis_beyond(nearest, squared, cone.axis, cone.cos_half, cone.sin_half, limit) {
-            None
-        } else {
-            off_axis(shape, cone, turn)
-        };
-        if let Some(distance) = distance {
-            if distance < limit {
-                best = Some(distance);
-                (limit, limit_squared) = (distance, distance * distance);
-            }
-        }
-    }
-    best
-}
-
-/// The cone test for a rectangle whose nearest point misses the cone and that
-/// [`off_axis_beyond`] could not rule out: on the original map a third of those whose nearest
-/// point misses (a wall beside the robot is within range of most of its sonars and on the axis
-/// of few, and the bound rules out the two thirds whose edge hit is out of range). Out of line:
-/// inlined, the loop hoisted the edges' reciprocals and ran short of registers, and a step took
-/// more instructions (6,195 against 6,115, callgrind, obelix6 on the original map).
-#[inline(never)]
-fn off_axis(shape: &Aabb, cone: &Cone, turn: Vector) -> Option<f32> {
-    let edges = [rotate(cone.edge_units[0], turn), rotate(cone.edge_units[1], turn)];
-    cone_distance_off_axis(shape, cone.apex, cone.axis, edges)
-}
-
 /// Sensing's scratch space, kept in the simulator's state from step to step: a buffer, so that
-/// a step allocates nothing, and the sonar cones turned to the latest heading, so that they are
-/// turned again only when it changes (a forward move keeps it; turning eight cones took about
-/// fifty instructions a cone). Not part of the state: the percept is the same whatever it
-/// holds, for the robot body it is used with (a state is reset, and this forgotten, per body).
+/// a step allocates nothing, and the cones turned to the latest heading, so that they are
+/// turned again only when it changes (a forward move keeps it). Not part of the state: the
+/// percept is the same whatever it holds, for the robot body it is used with (a state is reset,
+/// and this forgotten, per body).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct SensingScratch {
     nearby: Vec<Aabb>,
+    /// The nearby rectangles' bounds as the cone lanes read them.
+    nearby_bounds: Vec<Bounds>,
     frames: HeadingFrames,
 }
 
-/// The sonars' apex offsets from the robot's centre and their axes at one heading.
+/// The body's cones, four to a quad, at heading zero and at one heading.
 #[derive(Debug, Clone, Default)]
 struct HeadingFrames {
     /// The heading's bits; `None` before the first sensing or after [`SensingScratch::forget`].
     heading: Option<u32>,
     /// The heading's unit vector.
     turn: Vector,
-    apex_offsets: Vec<Vector>,
-    axes: Vec<Vector>,
+    /// The body's cones at heading zero; empty after [`SensingScratch::forget`], until the
+    /// next sensing builds them for the body it is given.
+    unturned: Vec<ConeQuad>,
+    turned: Vec<TurnedQuad>,
 }
 
 impl SensingScratch {
-    /// Forgets the cones' frames: for a state reset, perhaps for another body.
+    /// Forgets the cones: for a state reset, perhaps for another body.
     pub(crate) fn forget(&mut self) {
         self.frames.heading = None;
+        self.frames.unturned.clear();
     }
 
     /// The unit vector of `heading`, from the frames when they are turned to it: the same bits
@@ -144,16 +89,14 @@ impl SensingScratch {
 
 impl HeadingFrames {
     fn turned(&mut self, body: &RobotBody, heading: f32) -> &HeadingFrames {
+        if self.unturned.is_empty() {
+            self.unturned = ConeQuad::for_body(body);
+            self.heading = None;
+        }
         if self.heading != Some(heading.to_bits()) {
             let turn = direction(heading);
-            // Sized once; then turned in place, which the heading's changes on about half the
-            // steps make worth a loop without capacity checks.
-            self.apex_offsets.resize(body.sonars.len(), Vector::zeros());
-            self.axes.resize(body.sonars.len(), Vector::zeros());
-            for ((offset, axis), sonar) in self.apex_offsets.iter_mut().zip(self.axes.iter_mut()).zip(&body.sonars) {
-                *offset = rotate(sonar.mount_unit, turn) * body.radius;
-                *axis = rotate(sonar.axis_unit, turn);
-            }
+            self.turned.clear();
+            self.turned.extend(self.unturned.iter().map(|quad| quad.turned(turn)));
             self.turn = turn;
             self.heading = Some(heading.to_bits());
         }
@@ -194,34 +137,20 @@ pub(crate) fn sense(
         return Percept(bits);
     }
     let bins = body.bins.len() as u32;
-    let range = body.sonar_range();
     let frames = scratch.frames.turned(body, heading);
-    let turn = frames.turn;
-    for (unit, (sonar, (offset, axis))) in
-        body.sonars.iter().zip(frames.apex_offsets.iter().zip(&frames.axes)).enumerate()
-    {
-        let cone = Cone {
-            apex: position + offset,
-            axis: *axis,
-            edge_units: sonar.edge_units,
-            cos_half: body.cone_half_cos,
-            sin_half: body.cone_half_sin,
-        };
-        let distance = nearest_in_cone(shapes, &cone, turn, range);
-        if let Some(bin) = sonar_reading(body, distance) {
-            bits |= 1 << (unit as u32 * bins + bin as u32);
+    // The sonars' readings in order, then BUMP's, then unused lanes.
+    let bounds = &mut scratch.nearby_bounds;
+    bounds.clear();
+    bounds.extend(shapes.iter().map(Bounds::of));
+    let readings = frames.turned.iter().flat_map(|quad| quad.nearest(bounds, position));
+    for (cone, distance) in readings.take(cone_count(body)).enumerate() {
+        if cone == body.sonars.len() {
+            if distance.is_some() {
+                bits |= 1 << body.bump_bit;
+            }
+        } else if let Some(bin) = sonar_reading(body, distance) {
+            bits |= 1 << (cone as u32 * bins + bin as u32);
         }
-    }
-    let bump_cone = Cone {
-        apex: position,
-        axis: turn,
-        edge_units: body.bump_edge_units,
-        cos_half: body.bump_half_cos,
-        sin_half: body.bump_half_sin,
-    };
-    let bump_reach = body.radius + body.bump_range;
-    if nearest_in_cone(shapes, &bump_cone, turn, bump_reach).is_some() {
-        bits |= 1 << body.bump_bit;
     }
     Percept(bits)
 }

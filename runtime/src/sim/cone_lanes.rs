@@ -1,0 +1,532 @@
+//! The sensing cones four to a SIMD vector (`wide::f32x4`: SSE2 on x86-64, NEON on aarch64,
+//! plain arrays elsewhere): each cone's nearest hit among the rectangles near the robot, in one
+//! pass over them for every four cones.
+//!
+//! Lane for lane, the arithmetic is the scalar cone query of [`crate::sim::geometry`] (the
+//! rectangle's nearest point, the cone test, the off-axis bound, the two edge rays), the same
+//! operations in the same order on the same constants, and a lane takes a rectangle's distance
+//! exactly when the scalar loop over one cone would (the same range test against the same
+//! running limit): so every reading is the same bits, on every target, since each operation is
+//! an IEEE one with one rounding (no fused multiply-add). What differs is the control flow: a
+//! lane computes every stage and keeps the one the scalar branches would take, and a stage is
+//! skipped only when no lane of the four needs it. The tests compare the lanes with the scalar
+//! loop bit for bit.
+//!
+//! Why: a step tested every nearby rectangle against each of nine cones with branches that
+//! depend on the data, which cost a room of a hundred boxes (four rectangles within reach, 37
+//! rectangle-cone pairs a step) more than twice what an almost empty room costs.
+
+use crate::sim::body::RobotBody;
+use crate::sim::geometry::{Point, Vector};
+use parry2d::bounding_volume::Aabb;
+use wide::{f32x4, CmpGe, CmpGt, CmpLe, CmpLt};
+
+/// What a lane holds instead of a distance when a rectangle is not in its cone.
+const NOWHERE: f32x4 = f32x4::new([f32::INFINITY; 4]);
+
+/// Four cones at heading zero, lane by lane, as a body's profile makes them. A lane past the
+/// body's cones has range zero and so never reads anything.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ConeQuad {
+    /// The apex's direction from the robot's centre (the apex is `radius` along it).
+    mount_x: f32x4,
+    mount_y: f32x4,
+    axis_x: f32x4,
+    axis_y: f32x4,
+    /// The two edge rays' directions.
+    edge_x: [f32x4; 2],
+    edge_y: [f32x4; 2],
+    /// All ones in the lane whose axis is the heading itself (BUMP's), which takes the
+    /// heading's unit vector as it is rather than turned from `(1, 0)`, as the scalar code does.
+    axis_is_heading: f32x4,
+    radius: f32x4,
+    cos_half: f32x4,
+    sin_half: f32x4,
+    /// `(cos_half - 1e-6)^2`: the cone test's tolerance, as the scalar test squares it.
+    cos_squared: f32x4,
+    /// Each cone's reach from its apex, and its square: a lane's limit before any hit.
+    range: f32x4,
+    range_squared: f32x4,
+}
+
+/// Four cones turned to one heading: what [`TurnedQuad::nearest`] tests rectangles against.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TurnedQuad {
+    offset_x: f32x4,
+    offset_y: f32x4,
+    axis_x: f32x4,
+    axis_y: f32x4,
+    edge_x: [f32x4; 2],
+    edge_y: [f32x4; 2],
+    /// The edge components' reciprocals, zero where a component is below 1e-12 in size: the
+    /// ray is then parallel to that axis, which `parallel_*` marks.
+    inverse_x: [f32x4; 2],
+    inverse_y: [f32x4; 2],
+    parallel_x: [f32x4; 2],
+    parallel_y: [f32x4; 2],
+    /// Some lane's edge is parallel to an axis.
+    any_parallel: bool,
+    cos_half: f32x4,
+    sin_half: f32x4,
+    cos_squared: f32x4,
+    range: f32x4,
+    range_squared: f32x4,
+}
+
+/// One cone as a body defines it, before it goes into a lane.
+struct ConeSpec {
+    mount: Vector,
+    axis: Vector,
+    edges: [Vector; 2],
+    axis_is_heading: bool,
+    cos_half: f32,
+    sin_half: f32,
+    range: f32,
+}
+
+/// The cone at `index` of a body's cones: its sonars in order, then BUMP.
+fn cone_spec(body: &RobotBody, index: usize) -> Option<ConeSpec> {
+    if let Some(sonar) = body.sonars.get(index) {
+        return Some(ConeSpec {
+            mount: sonar.mount_unit,
+            axis: sonar.axis_unit,
+            edges: sonar.edge_units,
+            axis_is_heading: false,
+            cos_half: body.cone_half_cos,
+            sin_half: body.cone_half_sin,
+            range: body.sonar_range(),
+        });
+    }
+    // BUMP looks from the robot's centre along its heading (a zero mount puts the apex there).
+    (index == body.sonars.len()).then(|| ConeSpec {
+        mount: Vector::zeros(),
+        axis: Vector::x(),
+        edges: body.bump_edge_units,
+        axis_is_heading: true,
+        cos_half: body.bump_half_cos,
+        sin_half: body.bump_half_sin,
+        range: body.radius + body.bump_range,
+    })
+}
+
+/// How many cones a body has: its sonars and BUMP.
+pub(crate) fn cone_count(body: &RobotBody) -> usize {
+    body.sonars.len() + 1
+}
+
+impl ConeQuad {
+    /// A body's cones four to a quad: its sonars in order, then BUMP, then unused lanes.
+    pub(crate) fn for_body(body: &RobotBody) -> Vec<ConeQuad> {
+        (0..cone_count(body).div_ceil(4)).map(|quad| ConeQuad::lanes(body, quad * 4)).collect()
+    }
+
+    fn lanes(body: &RobotBody, first: usize) -> ConeQuad {
+        let specs: [Option<ConeSpec>; 4] = std::array::from_fn(|lane| cone_spec(body, first + lane));
+        let lane = |value: &dyn Fn(&ConeSpec) -> f32| {
+            f32x4::new(std::array::from_fn(|index| specs[index].as_ref().map_or(0.0, value)))
+        };
+        // An unused lane: a unit axis and edges (no division by zero), and no range.
+        let unit = |value: &dyn Fn(&ConeSpec) -> f32| {
+            f32x4::new(std::array::from_fn(|index| specs[index].as_ref().map_or(1.0, value)))
+        };
+        let all_ones = f32::from_bits(u32::MAX);
+        let tolerant = |spec: &ConeSpec| spec.cos_half - 1e-6;
+        ConeQuad {
+            mount_x: lane(&|spec| spec.mount.x),
+            mount_y: lane(&|spec| spec.mount.y),
+            axis_x: unit(&|spec| spec.axis.x),
+            axis_y: lane(&|spec| spec.axis.y),
+            edge_x: [unit(&|spec| spec.edges[0].x), unit(&|spec| spec.edges[1].x)],
+            edge_y: [lane(&|spec| spec.edges[0].y), lane(&|spec| spec.edges[1].y)],
+            axis_is_heading: lane(&|spec| if spec.axis_is_heading { all_ones } else { 0.0 }),
+            radius: f32x4::splat(body.radius),
+            cos_half: lane(&|spec| spec.cos_half),
+            sin_half: lane(&|spec| spec.sin_half),
+            cos_squared: lane(&|spec| tolerant(spec) * tolerant(spec)),
+            range: lane(&|spec| spec.range),
+            range_squared: lane(&|spec| spec.range * spec.range),
+        }
+    }
+
+    /// These cones turned to the heading whose unit vector is `turn`: the same products as
+    /// `geometry::rotate`, and the apex offset as `rotate(mount, turn) * radius`.
+    pub(crate) fn turned(&self, turn: Vector) -> TurnedQuad {
+        let (by_x, by_y) = (f32x4::splat(turn.x), f32x4::splat(turn.y));
+        let rotate = |x: f32x4, y: f32x4| (x * by_x - y * by_y, x * by_y + y * by_x);
+        let (mount_x, mount_y) = rotate(self.mount_x, self.mount_y);
+        let (axis_x, axis_y) = rotate(self.axis_x, self.axis_y);
+        let edges = [rotate(self.edge_x[0], self.edge_y[0]), rotate(self.edge_x[1], self.edge_y[1])];
+        let edge_x = [edges[0].0, edges[1].0];
+        let edge_y = [edges[0].1, edges[1].1];
+        let tiny = f32x4::splat(1e-12);
+        let parallel = |component: f32x4| component.abs().cmp_lt(tiny);
+        let inverse = |component: f32x4| parallel(component).blend(f32x4::ZERO, f32x4::ONE / component);
+        let parallel_x = [parallel(edge_x[0]), parallel(edge_x[1])];
+        let parallel_y = [parallel(edge_y[0]), parallel(edge_y[1])];
+        TurnedQuad {
+            offset_x: mount_x * self.radius,
+            offset_y: mount_y * self.radius,
+            axis_x: self.axis_is_heading.blend(by_x, axis_x),
+            axis_y: self.axis_is_heading.blend(by_y, axis_y),
+            edge_x,
+            edge_y,
+            inverse_x: [inverse(edge_x[0]), inverse(edge_x[1])],
+            inverse_y: [inverse(edge_y[0]), inverse(edge_y[1])],
+            any_parallel: (parallel_x[0] | parallel_x[1] | parallel_y[0] | parallel_y[1]).any(),
+            parallel_x,
+            parallel_y,
+            cos_half: self.cos_half,
+            sin_half: self.sin_half,
+            cos_squared: self.cos_squared,
+            range: self.range,
+            range_squared: self.range_squared,
+        }
+    }
+}
+
+/// A rectangle's bounds, each in every lane: made once a step for each nearby rectangle, and
+/// read by every quad.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Bounds {
+    min_x: f32x4,
+    min_y: f32x4,
+    max_x: f32x4,
+    max_y: f32x4,
+}
+
+impl Bounds {
+    pub(crate) fn of(shape: &Aabb) -> Bounds {
+        Bounds {
+            min_x: f32x4::splat(shape.mins.x),
+            min_y: f32x4::splat(shape.mins.y),
+            max_x: f32x4::splat(shape.maxs.x),
+            max_y: f32x4::splat(shape.maxs.y),
+        }
+    }
+}
+
+impl TurnedQuad {
+    /// Each cone's nearest surface among `shapes`, for a robot centred at `position`, if
+    /// nearer than the cone's range: lane for lane what the scalar loop finds (the least
+    /// distance, whatever the order of the shapes).
+    pub(crate) fn nearest(&self, shapes: &[Bounds], position: Point) -> [Option<f32>; 4] {
+        if self.any_parallel {
+            self.nearest_with::<true>(shapes, position)
+        } else {
+            self.nearest_with::<false>(shapes, position)
+        }
+    }
+
+    /// [`TurnedQuad::nearest`], with the slab test's care for edges parallel to an axis only
+    /// when some edge is (`PARALLEL`): rare, since it takes a component of exactly zero.
+    #[inline(always)]
+    fn nearest_with<const PARALLEL: bool>(&self, shapes: &[Bounds], position: Point) -> [Option<f32>; 4] {
+        // `position + offset`, as the scalar code makes each apex.
+        let apex_x = f32x4::splat(position.x) + self.offset_x;
+        let apex_y = f32x4::splat(position.y) + self.offset_y;
+        let (mut limit, mut limit_squared) = (self.range, self.range_squared);
+        let mut found = f32x4::ZERO;
+        for bounds in shapes {
+            // The nearest point: `closest_point`'s clamp as a maximum and a minimum, the same
+            // number for ordered bounds but for the sign of a zero, which no test below sees
+            // (squares, an absolute value, comparisons with zero, sums with nonzero terms).
+            let nearest_x = apex_x.fast_max(bounds.min_x).fast_min(bounds.max_x) - apex_x;
+            let nearest_y = apex_y.fast_max(bounds.min_y).fast_min(bounds.max_y) - apex_y;
+            let squared = nearest_x * nearest_x + nearest_y * nearest_y;
+            let in_range = squared.cmp_lt(limit_squared);
+            if in_range.none() {
+                continue;
+            }
+            let touching = squared.cmp_le(f32x4::splat(1e-12));
+            // `nearest_point_in_cone`.
+            let along = nearest_x * self.axis_x + nearest_y * self.axis_y;
+            let in_cone = along.cmp_ge(f32x4::ZERO) & (along * along).cmp_ge(self.cos_squared * squared);
+            // `off_axis_beyond`.
+            let across = (nearest_x * self.axis_y - nearest_y * self.axis_x).abs();
+            let reach = along * self.cos_half + across * self.sin_half + f32x4::splat(1e-4) * (along.abs() + across);
+            let beyond = squared.cmp_ge(limit * reach);
+            let mut distance = touching.blend(f32x4::ZERO, in_cone.blend(squared.sqrt(), NOWHERE));
+            let off_axis = in_range & !touching & !in_cone & !beyond;
+            if off_axis.any() {
+                distance = off_axis.blend(self.off_axis::<PARALLEL>(bounds, apex_x, apex_y), distance);
+            }
+            let taken = in_range & distance.cmp_lt(limit);
+            limit = taken.blend(distance, limit);
+            limit_squared = taken.blend(distance * distance, limit_squared);
+            found |= taken;
+        }
+        let (found, limit) = (found.move_mask(), limit.to_array());
+        std::array::from_fn(|lane| (found & (1 << lane) != 0).then_some(limit[lane]))
+    }
+
+    /// `cone_distance_off_axis` in every lane: the nearest point of a rectangle on one of the
+    /// cone's edge rays, or [`NOWHERE`] when a separating line shows it is out of the cone or
+    /// neither ray meets it.
+    ///
+    /// The separating tests ask whether all four corners lie behind the apex or beyond an edge;
+    /// each asks it of the extreme corner instead, which is exact: a corner's product is the
+    /// rounded sum (or difference) of one term in x and one in y, rounding is monotonic, so the
+    /// extreme of the rounded sums is the rounded sum of the extreme terms.
+    #[inline(always)]
+    fn off_axis<const PARALLEL: bool>(&self, bounds: &Bounds, apex_x: f32x4, apex_y: f32x4) -> f32x4 {
+        let (low_x, high_x) = (bounds.min_x - apex_x, bounds.max_x - apex_x);
+        let (low_y, high_y) = (bounds.min_y - apex_y, bounds.max_y - apex_y);
+        let larger = |a: f32x4, b: f32x4| a.fast_max(b);
+        let smaller = |a: f32x4, b: f32x4| a.fast_min(b);
+        // Every corner's `x axis_x + y axis_y < 0`.
+        let behind = (larger(low_x * self.axis_x, high_x * self.axis_x)
+            + larger(low_y * self.axis_y, high_y * self.axis_y))
+        .cmp_lt(f32x4::ZERO);
+        // Every corner's `edge_x y - edge_y x > 1e-6` for the first edge, `< -1e-6` for the second.
+        let (first_x, first_y) = (self.edge_x[0], self.edge_y[0]);
+        let beyond_first = (smaller(first_x * low_y, first_x * high_y) - larger(first_y * low_x, first_y * high_x))
+            .cmp_gt(f32x4::splat(1e-6));
+        let (second_x, second_y) = (self.edge_x[1], self.edge_y[1]);
+        let beyond_second = (larger(second_x * low_y, second_x * high_y)
+            - smaller(second_y * low_x, second_y * high_x))
+        .cmp_lt(f32x4::splat(-1e-6));
+        let separated = behind | beyond_first | beyond_second;
+        let sides = [low_x, high_x, low_y, high_y];
+        let left = self.ray_entry::<PARALLEL>(0, bounds, apex_x, apex_y, sides);
+        let right = self.ray_entry::<PARALLEL>(1, bounds, apex_x, apex_y, sides);
+        // `if b < a { b } else { a }` of the two hits (a missing one is NOWHERE), as the
+        // minimum takes it.
+        separated.blend(NOWHERE, right.fast_min(left))
+    }
+
+    /// `ray_entry` of edge `edge` in every lane: the slab test from the apex, with the offsets
+    /// of the rectangle's sides from it (`low_x, high_x, low_y, high_y`) computed once. The
+    /// swap of the two times and the running entry and exit are minimums and maximums (the
+    /// same numbers, but for the sign of a zero time that only the comparisons see).
+    #[inline(always)]
+    fn ray_entry<const PARALLEL: bool>(
+        &self,
+        edge: usize,
+        bounds: &Bounds,
+        apex_x: f32x4,
+        apex_y: f32x4,
+        sides: [f32x4; 4],
+    ) -> f32x4 {
+        let [low_x, high_x, low_y, high_y] = sides;
+        let (first, second) = (low_x * self.inverse_x[edge], high_x * self.inverse_x[edge]);
+        let (near_x, far_x) = (first.fast_min(second), first.fast_max(second));
+        let (first, second) = (low_y * self.inverse_y[edge], high_y * self.inverse_y[edge]);
+        let (near_y, far_y) = (first.fast_min(second), first.fast_max(second));
+        if !PARALLEL {
+            let entry = near_y.fast_max(near_x.fast_max(f32x4::ZERO));
+            let exit = far_y.fast_min(far_x);
+            return entry.cmp_le(exit).blend(entry, NOWHERE);
+        }
+        // A ray parallel to a slab gives no times (its inverse is zero there) and misses unless
+        // its origin lies between the sides.
+        let (parallel_x, parallel_y) = (self.parallel_x[edge], self.parallel_y[edge]);
+        let miss_x = parallel_x & (apex_x.cmp_lt(bounds.min_x) | apex_x.cmp_gt(bounds.max_x));
+        let miss_y = parallel_y & (apex_y.cmp_lt(bounds.min_y) | apex_y.cmp_gt(bounds.max_y));
+        let mut entry = near_x.fast_max(f32x4::ZERO);
+        let mut exit = parallel_x.blend(NOWHERE, far_x);
+        entry = parallel_y.blend(entry, near_y.fast_max(entry));
+        exit = parallel_y.blend(exit, far_y.fast_min(exit));
+        let hit = !(miss_x | miss_y) & entry.cmp_le(exit);
+        hit.blend(entry, NOWHERE)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::geometry::{
+        closest_point, cone_distance_off_axis, direction, nearest_point_in_cone, off_axis_beyond, rotate,
+    };
+    use proptest::prelude::*;
+    use subsume_dsl::robot::ProfileLibrary;
+
+    /// The scalar sensing loop for one cone, as sensing ran it before the lanes: the reference
+    /// the lanes must match bit for bit.
+    fn scalar_nearest(
+        shapes: &[Aabb],
+        apex: Point,
+        axis: Vector,
+        edges: [Vector; 2],
+        (cos_half, sin_half): (f32, f32),
+        range: f32,
+    ) -> Option<f32> {
+        let mut best: Option<f32> = None;
+        let (mut limit, mut limit_squared) = (range, range * range);
+        for shape in shapes {
+            let nearest = closest_point(shape, apex) - apex;
+            let squared = nearest.norm_squared();
+            if squared >= limit_squared {
+                continue;
+            }
+            let distance = if squared <= 1e-12 {
+                Some(0.0)
+            } else if nearest_point_in_cone(nearest, squared, axis, cos_half) {
+                Some(squared.sqrt())
+            } else if off_axis_beyond(nearest, squared, axis, cos_half, sin_half, limit) {
+                None
+            } else {
+                cone_distance_off_axis(shape, apex, axis, edges)
+            };
+            if let Some(distance) = distance {
+                if distance < limit {
+                    best = Some(distance);
+                    (limit, limit_squared) = (distance, distance * distance);
+                }
+            }
+        }
+        best
+    }
+
+    /// Every cone of `body` at `position` and `heading`, by the scalar loop.
+    fn scalar_readings(body: &RobotBody, shapes: &[Aabb], position: Point, heading: f32) -> Vec<Option<f32>> {
+        let turn = direction(heading);
+        let mut readings: Vec<Option<f32>> = body
+            .sonars
+            .iter()
+            .map(|sonar| {
+                let apex = position + rotate(sonar.mount_unit, turn) * body.radius;
+                let axis = rotate(sonar.axis_unit, turn);
+                let edges = [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)];
+                let cone = (body.cone_half_cos, body.cone_half_sin);
+                scalar_nearest(shapes, apex, axis, edges, cone, body.sonar_range())
+            })
+            .collect();
+        let edges = [rotate(body.bump_edge_units[0], turn), rotate(body.bump_edge_units[1], turn)];
+        let bump = (body.bump_half_cos, body.bump_half_sin);
+        readings.push(scalar_nearest(shapes, position, turn, edges, bump, body.radius + body.bump_range));
+        readings
+    }
+
+    fn lane_readings(body: &RobotBody, shapes: &[Aabb], position: Point, heading: f32) -> Vec<Option<f32>> {
+        let turn = direction(heading);
+        let quads = ConeQuad::for_body(body);
+        let bounds: Vec<Bounds> = shapes.iter().map(Bounds::of).collect();
+        let mut readings: Vec<Option<f32>> =
+            quads.iter().flat_map(|quad| quad.turned(turn).nearest(&bounds, position)).collect();
+        // The unused lanes never read.
+        assert!(readings[cone_count(body)..].iter().all(Option::is_none));
+        readings.truncate(cone_count(body));
+        readings
+    }
+
+    fn obelix() -> RobotBody {
+        RobotBody::from_profile(&ProfileLibrary::default().find("obelix").unwrap().unwrap())
+    }
+
+    /// obelix with two sonars turned so that at heading zero an edge of each cone lies exactly
+    /// along an axis: the first faces 10 degrees left (its right edge is `(1, 0)`), the second
+    /// 80 degrees (its left edge set to `(0, 1)`, which no sine or cosine gives exactly). Rays
+    /// parallel to a slab are the slab test's special case.
+    fn obelix_with_edges_along_the_axes() -> RobotBody {
+        let mut body = obelix();
+        let (facing, half) = (10f32.to_radians(), body.cone_half);
+        body.sonars[0].axis_unit = direction(facing);
+        body.sonars[0].edge_units = [direction(facing + half), direction(facing - half)];
+        assert_eq!(body.sonars[0].edge_units[1], Vector::x());
+        let facing = 80f32.to_radians();
+        body.sonars[1].axis_unit = direction(facing);
+        body.sonars[1].edge_units = [Vector::y(), direction(facing - half)];
+        body
+    }
+
+    fn bits(readings: &[Option<f32>]) -> Vec<Option<u32>> {
+        readings.iter().map(|reading| reading.map(f32::to_bits)).collect()
+    }
+
+    fn rectangle_near_the_robot() -> impl Strategy<Value = Aabb> {
+        // Within the sonars' reach of a robot at the origin, walls as long as a room and boxes,
+        // some touching the robot or overlapping it, some on the axes (edges parallel to rays).
+        let coordinate = prop_oneof![-45.0f32..45.0, (-9i32..9).prop_map(|step| step as f32 * 5.0)];
+        let size = prop_oneof![0.5f32..15.0, Just(12.0f32), 60.0f32..400.0];
+        (coordinate.clone(), coordinate, size.clone(), size)
+            .prop_map(|(x, y, w, h)| Aabb::new(Point::new(x - w / 2.0, y), Point::new(x + w / 2.0, y + h)))
+    }
+
+    fn heading() -> impl Strategy<Value = f32> {
+        // Any heading, and the headings of the world files and turns (multiples of 22.5 degrees),
+        // where edges run parallel to the axes.
+        prop_oneof![0.0f32..std::f32::consts::TAU, (0u32..16).prop_map(|k| (k as f32 * 22.5).to_radians())]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// The lanes read what the scalar loop reads, bit for bit, for any rectangles in any
+        /// order around a robot at any pose.
+        #[test]
+        fn the_lanes_read_the_scalar_loops_bits(
+            shapes in proptest::collection::vec(rectangle_near_the_robot(), 0..9),
+            x in -3.0f32..3.0, y in -3.0f32..3.0, heading in heading(),
+        ) {
+            for body in [obelix(), obelix_with_edges_along_the_axes()] {
+                let position = Point::new(x, y);
+                let scalar = scalar_readings(&body, &shapes, position, heading);
+                prop_assert_eq!(bits(&lane_readings(&body, &shapes, position, heading)), bits(&scalar));
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// The off-axis stage alone, for any rectangle the earlier stages would hand it or not:
+        /// the edge rays' slab test lane for lane as the scalar one, parallel rays included
+        /// (which an earlier stage always takes first: a ray along an axis that meets a
+        /// rectangle meets it at its nearest point).
+        #[test]
+        fn the_off_axis_lanes_are_the_scalar_off_axis_test(
+            shape in rectangle_near_the_robot(), x in -3.0f32..3.0, y in -3.0f32..3.0, heading in heading(),
+        ) {
+            let body = obelix_with_edges_along_the_axes();
+            let (position, turn) = (Point::new(x, y), direction(heading));
+            for (index, quad) in ConeQuad::for_body(&body).iter().enumerate() {
+                let turned = quad.turned(turn);
+                let apex_x = f32x4::splat(position.x) + turned.offset_x;
+                let apex_y = f32x4::splat(position.y) + turned.offset_y;
+                let lanes = if turned.any_parallel {
+                    turned.off_axis::<true>(&Bounds::of(&shape), apex_x, apex_y)
+                } else {
+                    turned.off_axis::<false>(&Bounds::of(&shape), apex_x, apex_y)
+                };
+                for lane in 0..4 {
+                    let Some(spec) = cone_spec(&body, index * 4 + lane) else { continue };
+                    let apex = position + rotate(spec.mount, turn) * body.radius;
+                    let axis = if spec.axis_is_heading { turn } else { rotate(spec.axis, turn) };
+                    let edges = [rotate(spec.edges[0], turn), rotate(spec.edges[1], turn)];
+                    let scalar = cone_distance_off_axis(&shape, apex, axis, edges).unwrap_or(f32::INFINITY);
+                    prop_assert_eq!(lanes.to_array()[lane].to_bits(), scalar.to_bits(), "cone {}", index * 4 + lane);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_comparison_sees_every_stage_of_the_scalar_query() {
+        // A fixed walk through a room, so that the bit-for-bit test above is known to cover each
+        // way a cone answers: touching, its nearest point in the cone, the off-axis bound, the
+        // edge rays, nothing in range. A mutation of any stage makes the lanes differ here.
+        let wall = Aabb::new(Point::new(-100.0, 10.0), Point::new(100.0, 12.0));
+        let boxes = [
+            Aabb::new(Point::new(14.0, -6.0), Point::new(26.0, 6.0)),
+            Aabb::new(Point::new(-8.0, -30.0), Point::new(4.0, -18.0)),
+        ];
+        let touching = Aabb::new(Point::new(-2.0, -9.0), Point::new(2.0, -7.0));
+        let shapes = [wall, boxes[0], boxes[1], touching];
+        for body in [obelix(), obelix_with_edges_along_the_axes()] {
+            let mut readings_seen = 0;
+            for index in 0..720u32 {
+                let heading = (index as f32 * 0.5).to_radians();
+                let position = Point::new((index % 7) as f32 * 0.4 - 1.2, (index % 5) as f32 * 0.3);
+                let scalar = scalar_readings(&body, &shapes, position, heading);
+                assert_eq!(bits(&lane_readings(&body, &shapes, position, heading)), bits(&scalar), "heading {heading}");
+                readings_seen += scalar.iter().filter(|reading| reading.is_some()).count();
+            }
+            assert!(readings_seen > 1000, "{readings_seen}");
+        }
+        // Heading zero (index 0) turned the second body's edges along the axes: the special
+        // case ran.
+        let turned = ConeQuad::for_body(&obelix_with_edges_along_the_axes())[0].turned(Vector::x());
+        assert!(turned.any_parallel && turned.parallel_x[0].any() && turned.parallel_y[1].any());
+        assert!(!ConeQuad::for_body(&obelix())[0].turned(direction(0.3)).any_parallel);
+    }
+}
