@@ -1,18 +1,18 @@
-//! The boxes of a trial and their broad phase: a uniform grid over the arena whose cells list
-//! the boxes centred in them, kept up to date as boxes are pushed. Sensing and motion ask for
-//! the boxes near one point and never scan them all, so that a room of a hundred boxes costs a
+//! The boxes of a trial and their broad phase: a uniform grid over the arena, with the boxes
+//! kept in the order of their cells (every cell's boxes side by side, the cells row by row), so
+//! that the boxes of a row of cells are one run of one array. Sensing and motion ask for the
+//! boxes near one point and never scan them all, so that a room of a hundred boxes costs a
 //! step about what a room of three does.
 //!
-//! Each cell's boxes form a linked list threaded through one array (a head per cell, a next per
-//! box), so that moving a box between cells allocates nothing. The order in which a query
+//! A query reads each row of the cells it spans as one run (three or four runs, rather than a
+//! list per cell: the ends of a dozen short lists were most of what a crowded room's queries
+//! cost in mispredicted branches). A box pushed into another cell moves along the array by
+//! swapping it across the cells in between, which allocates nothing. The order in which a query
 //! visits boxes is therefore not their order in the world file: every caller must give a result
 //! that does not depend on it (a minimum, with ties broken by the box's index).
 
 use crate::sim::geometry::{grid_cell, Point};
 use crate::sim::world::World;
-
-/// No box: the end of a cell's list.
-const NONE: u32 = u32::MAX;
 
 /// The most cells along the arena's longer side. A huge arena gets larger cells rather than a
 /// grid whose clearing at every trial's start would cost more than the boxes it sorts.
@@ -24,11 +24,14 @@ pub struct Boxes {
     cell: f32,
     columns: usize,
     rows: usize,
-    /// The first box of each cell's list.
-    heads: Vec<u32>,
-    /// The next box in the same cell's list.
-    next: Vec<u32>,
-    /// The cell each box is listed in.
+    /// `starts[c]..starts[c + 1]` are the slots of cell `c`.
+    starts: Vec<u32>,
+    /// The boxes in the order of their cells, each slot's box and a copy of its centre, so that
+    /// a query reads one array.
+    slot_boxes: Vec<u32>,
+    slot_centers: Vec<Point>,
+    /// Each box's slot and cell.
+    slot_of: Vec<u32>,
     cell_of: Vec<u32>,
     /// Scratch space for [`Boxes::near_in_order`], kept so that a step allocates nothing.
     found: Vec<u32>,
@@ -49,17 +52,39 @@ impl Boxes {
         self.cell = world.influence.max(1.0).max((world.width.max(world.height) / MAX_SIDE_CELLS as f32).ceil());
         self.columns = ((world.width / self.cell).ceil() as usize).max(1);
         self.rows = ((world.height / self.cell).ceil() as usize).max(1);
-        self.heads.clear();
-        self.heads.resize(self.columns * self.rows, NONE);
         self.centers.clear();
         self.centers.extend_from_slice(&world.box_starts);
-        self.next.clear();
-        self.next.resize(self.centers.len(), NONE);
         self.cell_of.clear();
-        self.cell_of.resize(self.centers.len(), 0);
         for index in 0..self.centers.len() {
-            self.list(index);
+            let cell = self.cell_index(self.centers[index]);
+            self.cell_of.push(cell);
         }
+        // A counting sort by cell, each cell's boxes in the world file's order.
+        let cells = self.columns * self.rows;
+        self.starts.clear();
+        self.starts.resize(cells + 1, 0);
+        for cell in &self.cell_of {
+            self.starts[*cell as usize + 1] += 1;
+        }
+        for cell in 0..cells {
+            self.starts[cell + 1] += self.starts[cell];
+        }
+        self.slot_boxes.clear();
+        self.slot_boxes.resize(self.centers.len(), 0);
+        self.slot_centers.clear();
+        self.slot_centers.resize(self.centers.len(), Point::origin());
+        self.slot_of.clear();
+        self.slot_of.resize(self.centers.len(), 0);
+        // `found` counts each cell's boxes placed so far while the slots fill.
+        self.found.clear();
+        self.found.resize(cells, 0);
+        for index in 0..self.centers.len() {
+            let cell = self.cell_of[index] as usize;
+            let slot = self.starts[cell] + self.found[cell];
+            self.found[cell] += 1;
+            self.place(index, slot as usize);
+        }
+        self.found.clear();
     }
 
     /// Every box's centre, in the world file's order.
@@ -75,14 +100,27 @@ impl Boxes {
         self.centers.is_empty()
     }
 
-    /// Moves one box to `center`, keeping its cell's list right.
+    /// Moves one box to `center`, keeping the slots in the order of the cells.
     pub(crate) fn move_to(&mut self, index: usize, center: Point) {
         self.centers[index] = center;
-        let cell = self.cell_index(center);
-        if cell != self.cell_of[index] {
-            self.unlist(index);
-            self.list(index);
+        let (from, to) = (self.cell_of[index] as usize, self.cell_index(center) as usize);
+        let mut slot = self.slot_of[index] as usize;
+        // Across each cell boundary between the two cells: to the end (or the start) of its
+        // cell by a swap, and then past the boundary by moving it by one.
+        for cell in from..to {
+            let last = self.starts[cell + 1] as usize - 1;
+            self.swap_slots(slot, last);
+            self.starts[cell + 1] -= 1;
+            slot = last;
         }
+        for cell in (to + 1..=from).rev() {
+            let first = self.starts[cell] as usize;
+            self.swap_slots(slot, first);
+            self.starts[cell] += 1;
+            slot = first;
+        }
+        self.cell_of[index] = to as u32;
+        self.slot_centers[slot] = center;
     }
 
     /// Calls `visit` with the index of every box whose centre lies within `reach` of `point` in
@@ -91,12 +129,10 @@ impl Boxes {
         let (first_column, last_column) = self.span(point.x - reach, point.x + reach, self.columns);
         let (first_row, last_row) = self.span(point.y - reach, point.y + reach, self.rows);
         for row in first_row..=last_row {
-            for column in first_column..=last_column {
-                let mut index = self.heads[row * self.columns + column];
-                while index != NONE {
-                    visit(index as usize, self.centers[index as usize]);
-                    index = self.next[index as usize];
-                }
+            let first = self.starts[row * self.columns + first_column] as usize;
+            let end = self.starts[row * self.columns + last_column + 1] as usize;
+            for (index, center) in self.slot_boxes[first..end].iter().zip(&self.slot_centers[first..end]) {
+                visit(*index as usize, *center);
             }
         }
     }
@@ -127,29 +163,18 @@ impl Boxes {
         (row * self.columns + column) as u32
     }
 
-    fn list(&mut self, index: usize) {
-        let cell = self.cell_index(self.centers[index]);
-        self.cell_of[index] = cell;
-        self.next[index] = self.heads[cell as usize];
-        self.heads[cell as usize] = index as u32;
+    /// Puts box `index` in `slot`.
+    fn place(&mut self, index: usize, slot: usize) {
+        self.slot_boxes[slot] = index as u32;
+        self.slot_centers[slot] = self.centers[index];
+        self.slot_of[index] = slot as u32;
     }
 
-    fn unlist(&mut self, index: usize) {
-        let cell = self.cell_of[index] as usize;
-        let target = index as u32;
-        if self.heads[cell] == target {
-            self.heads[cell] = self.next[index];
-            return;
-        }
-        let mut at = self.heads[cell];
-        while at != NONE {
-            let following = self.next[at as usize];
-            if following == target {
-                self.next[at as usize] = self.next[index];
-                return;
-            }
-            at = following;
-        }
+    fn swap_slots(&mut self, a: usize, b: usize) {
+        self.slot_boxes.swap(a, b);
+        self.slot_centers.swap(a, b);
+        self.slot_of[self.slot_boxes[a] as usize] = a as u32;
+        self.slot_of[self.slot_boxes[b] as usize] = b as u32;
     }
 }
 
@@ -188,6 +213,13 @@ mod tests {
             let mut boxes = Boxes::at_start(&world);
             for (index, cx, cy) in moves {
                 boxes.move_to(index, Point::new(cx, cy));
+                // Every slot lies in its box's cell and holds its centre.
+                for (slot, box_index) in boxes.slot_boxes.iter().enumerate() {
+                    let cell = boxes.cell_of[*box_index as usize] as usize;
+                    prop_assert!((boxes.starts[cell]..boxes.starts[cell + 1]).contains(&(slot as u32)));
+                    prop_assert_eq!(boxes.slot_of[*box_index as usize] as usize, slot);
+                    prop_assert_eq!(boxes.slot_centers[slot], boxes.centers()[*box_index as usize]);
+                }
             }
             let point = Point::new(x, y);
             let mut visited = vec![0u32; boxes.len()];
