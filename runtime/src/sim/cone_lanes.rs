@@ -1,22 +1,26 @@
-//! The sensing cones four to a SIMD vector (`wide::f32x4`: SSE2 on x86-64, NEON on aarch64,
+//! The sonars' cones four to a SIMD vector (`wide::f32x4`: SSE2 on x86-64, NEON on aarch64,
 //! plain arrays elsewhere): each cone's nearest hit among the rectangles near the robot, in one
 //! pass over them for every four cones.
 //!
-//! Lane for lane, the arithmetic is the scalar cone query of [`crate::sim::geometry`] (the
+//! Lane for lane, the arithmetic is the scalar cone query [`geometry::nearest_in_cone`] (the
 //! rectangle's nearest point, the cone test, the off-axis bound, the two edge rays), the same
 //! operations in the same order on the same constants, and a lane takes a rectangle's distance
-//! exactly when the scalar loop over one cone would (the same range test against the same
-//! running limit): so every reading is the same bits, on every target, since each operation is
-//! an IEEE one with one rounding (no fused multiply-add). What differs is the control flow: a
-//! lane computes every stage and keeps the one the scalar branches would take, and a stage is
-//! skipped only when no lane of the four needs it. The tests compare the lanes with the scalar
-//! loop bit for bit.
+//! exactly when the scalar loop would (the same range test against the same running limit): so
+//! every reading is the same bits, on every target, since each operation is an IEEE one with
+//! one rounding (no fused multiply-add). Where a minimum or maximum stands for a comparison, it
+//! gives the same number but perhaps for the sign of a zero, which nothing after it can see.
+//! What differs is the control flow: a lane computes every stage and keeps the one the scalar
+//! branches would take, and a stage is skipped only when no lane of the four needs it. The
+//! tests compare the lanes with the scalar loop bit for bit.
 //!
 //! Why: a step tested every nearby rectangle against each of nine cones with branches that
 //! depend on the data, which cost a room of a hundred boxes (four rectangles within reach, 37
-//! rectangle-cone pairs a step) more than twice what an almost empty room costs.
+//! rectangle-cone pairs a step) more than twice what an almost empty room costs. BUMP, whose
+//! short reach sees a rectangle on few steps, stays scalar.
+//!
+//! [`geometry::nearest_in_cone`]: crate::sim::geometry::nearest_in_cone
 
-use crate::sim::body::RobotBody;
+use crate::sim::body::{RobotBody, SonarMount};
 use crate::sim::geometry::{Point, Vector};
 use parry2d::bounding_volume::Aabb;
 use wide::{f32x4, CmpGe, CmpGt, CmpLe, CmpLt};
@@ -24,8 +28,8 @@ use wide::{f32x4, CmpGe, CmpGt, CmpLe, CmpLt};
 /// What a lane holds instead of a distance when a rectangle is not in its cone.
 const NOWHERE: f32x4 = f32x4::new([f32::INFINITY; 4]);
 
-/// Four cones at heading zero, lane by lane, as a body's profile makes them. A lane past the
-/// body's cones has range zero and so never reads anything.
+/// Four sonars' cones at heading zero, lane by lane, as a body's profile makes them. A lane
+/// past the body's sonars has range zero and so never reads anything.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ConeQuad {
     /// The apex's direction from the robot's centre (the apex is `radius` along it).
@@ -36,9 +40,6 @@ pub(crate) struct ConeQuad {
     /// The two edge rays' directions.
     edge_x: [f32x4; 2],
     edge_y: [f32x4; 2],
-    /// All ones in the lane whose axis is the heading itself (BUMP's), which takes the
-    /// heading's unit vector as it is rather than turned from `(1, 0)`, as the scalar code does.
-    axis_is_heading: f32x4,
     radius: f32x4,
     cos_half: f32x4,
     sin_half: f32x4,
@@ -73,78 +74,34 @@ pub(crate) struct TurnedQuad {
     range_squared: f32x4,
 }
 
-/// One cone as a body defines it, before it goes into a lane.
-struct ConeSpec {
-    mount: Vector,
-    axis: Vector,
-    edges: [Vector; 2],
-    axis_is_heading: bool,
-    cos_half: f32,
-    sin_half: f32,
-    range: f32,
-}
-
-/// The cone at `index` of a body's cones: its sonars in order, then BUMP.
-fn cone_spec(body: &RobotBody, index: usize) -> Option<ConeSpec> {
-    if let Some(sonar) = body.sonars.get(index) {
-        return Some(ConeSpec {
-            mount: sonar.mount_unit,
-            axis: sonar.axis_unit,
-            edges: sonar.edge_units,
-            axis_is_heading: false,
-            cos_half: body.cone_half_cos,
-            sin_half: body.cone_half_sin,
-            range: body.sonar_range(),
-        });
-    }
-    // BUMP looks from the robot's centre along its heading (a zero mount puts the apex there).
-    (index == body.sonars.len()).then(|| ConeSpec {
-        mount: Vector::zeros(),
-        axis: Vector::x(),
-        edges: body.bump_edge_units,
-        axis_is_heading: true,
-        cos_half: body.bump_half_cos,
-        sin_half: body.bump_half_sin,
-        range: body.radius + body.bump_range,
-    })
-}
-
-/// How many cones a body has: its sonars and BUMP.
-pub(crate) fn cone_count(body: &RobotBody) -> usize {
-    body.sonars.len() + 1
-}
-
 impl ConeQuad {
-    /// A body's cones four to a quad: its sonars in order, then BUMP, then unused lanes.
+    /// A body's sonars four to a quad, in order, then unused lanes.
     pub(crate) fn for_body(body: &RobotBody) -> Vec<ConeQuad> {
-        (0..cone_count(body).div_ceil(4)).map(|quad| ConeQuad::lanes(body, quad * 4)).collect()
+        (0..body.sonars.len().div_ceil(4)).map(|quad| ConeQuad::lanes(body, quad * 4)).collect()
     }
 
     fn lanes(body: &RobotBody, first: usize) -> ConeQuad {
-        let specs: [Option<ConeSpec>; 4] = std::array::from_fn(|lane| cone_spec(body, first + lane));
-        let lane = |value: &dyn Fn(&ConeSpec) -> f32| {
-            f32x4::new(std::array::from_fn(|index| specs[index].as_ref().map_or(0.0, value)))
+        let sonars: [Option<&SonarMount>; 4] = std::array::from_fn(|lane| body.sonars.get(first + lane));
+        let lane = |value: &dyn Fn(&SonarMount) -> f32, unused: f32| {
+            f32x4::new(std::array::from_fn(|index| sonars[index].map_or(unused, value)))
         };
         // An unused lane: a unit axis and edges (no division by zero), and no range.
-        let unit = |value: &dyn Fn(&ConeSpec) -> f32| {
-            f32x4::new(std::array::from_fn(|index| specs[index].as_ref().map_or(1.0, value)))
-        };
-        let all_ones = f32::from_bits(u32::MAX);
-        let tolerant = |spec: &ConeSpec| spec.cos_half - 1e-6;
+        let tolerant = body.cone_half_cos - 1e-6;
+        let range = body.sonar_range();
+        let sonar_lane = |value: f32| lane(&|_| value, 0.0);
         ConeQuad {
-            mount_x: lane(&|spec| spec.mount.x),
-            mount_y: lane(&|spec| spec.mount.y),
-            axis_x: unit(&|spec| spec.axis.x),
-            axis_y: lane(&|spec| spec.axis.y),
-            edge_x: [unit(&|spec| spec.edges[0].x), unit(&|spec| spec.edges[1].x)],
-            edge_y: [lane(&|spec| spec.edges[0].y), lane(&|spec| spec.edges[1].y)],
-            axis_is_heading: lane(&|spec| if spec.axis_is_heading { all_ones } else { 0.0 }),
+            mount_x: lane(&|sonar| sonar.mount_unit.x, 0.0),
+            mount_y: lane(&|sonar| sonar.mount_unit.y, 0.0),
+            axis_x: lane(&|sonar| sonar.axis_unit.x, 1.0),
+            axis_y: lane(&|sonar| sonar.axis_unit.y, 0.0),
+            edge_x: [lane(&|sonar| sonar.edge_units[0].x, 1.0), lane(&|sonar| sonar.edge_units[1].x, 1.0)],
+            edge_y: [lane(&|sonar| sonar.edge_units[0].y, 0.0), lane(&|sonar| sonar.edge_units[1].y, 0.0)],
             radius: f32x4::splat(body.radius),
-            cos_half: lane(&|spec| spec.cos_half),
-            sin_half: lane(&|spec| spec.sin_half),
-            cos_squared: lane(&|spec| tolerant(spec) * tolerant(spec)),
-            range: lane(&|spec| spec.range),
-            range_squared: lane(&|spec| spec.range * spec.range),
+            cos_half: sonar_lane(body.cone_half_cos),
+            sin_half: sonar_lane(body.cone_half_sin),
+            cos_squared: sonar_lane(tolerant * tolerant),
+            range: sonar_lane(range),
+            range_squared: sonar_lane(range * range),
         }
     }
 
@@ -166,8 +123,8 @@ impl ConeQuad {
         TurnedQuad {
             offset_x: mount_x * self.radius,
             offset_y: mount_y * self.radius,
-            axis_x: self.axis_is_heading.blend(by_x, axis_x),
-            axis_y: self.axis_is_heading.blend(by_y, axis_y),
+            axis_x,
+            axis_y,
             edge_x,
             edge_y,
             inverse_x: [inverse(edge_x[0]), inverse(edge_x[1])],
@@ -334,67 +291,22 @@ impl TurnedQuad {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::geometry::{
-        closest_point, cone_distance_off_axis, direction, nearest_point_in_cone, off_axis_beyond, rotate,
-    };
+    use crate::sim::geometry::{cone_distance_off_axis, direction, nearest_in_cone, rotate, Cone};
     use proptest::prelude::*;
     use subsume_dsl::robot::ProfileLibrary;
 
-    /// The scalar sensing loop for one cone, as sensing ran it before the lanes: the reference
-    /// the lanes must match bit for bit.
-    fn scalar_nearest(
-        shapes: &[Aabb],
-        apex: Point,
-        axis: Vector,
-        edges: [Vector; 2],
-        (cos_half, sin_half): (f32, f32),
-        range: f32,
-    ) -> Option<f32> {
-        let mut best: Option<f32> = None;
-        let (mut limit, mut limit_squared) = (range, range * range);
-        for shape in shapes {
-            let nearest = closest_point(shape, apex) - apex;
-            let squared = nearest.norm_squared();
-            if squared >= limit_squared {
-                continue;
-            }
-            let distance = if squared <= 1e-12 {
-                Some(0.0)
-            } else if nearest_point_in_cone(nearest, squared, axis, cos_half) {
-                Some(squared.sqrt())
-            } else if off_axis_beyond(nearest, squared, axis, cos_half, sin_half, limit) {
-                None
-            } else {
-                cone_distance_off_axis(shape, apex, axis, edges)
-            };
-            if let Some(distance) = distance {
-                if distance < limit {
-                    best = Some(distance);
-                    (limit, limit_squared) = (distance, distance * distance);
-                }
-            }
-        }
-        best
-    }
-
-    /// Every cone of `body` at `position` and `heading`, by the scalar loop.
+    /// Every sonar of `body` at `position` and `heading`, by the scalar query.
     fn scalar_readings(body: &RobotBody, shapes: &[Aabb], position: Point, heading: f32) -> Vec<Option<f32>> {
         let turn = direction(heading);
-        let mut readings: Vec<Option<f32>> = body
-            .sonars
-            .iter()
-            .map(|sonar| {
-                let apex = position + rotate(sonar.mount_unit, turn) * body.radius;
-                let axis = rotate(sonar.axis_unit, turn);
-                let edges = [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)];
-                let cone = (body.cone_half_cos, body.cone_half_sin);
-                scalar_nearest(shapes, apex, axis, edges, cone, body.sonar_range())
-            })
-            .collect();
-        let edges = [rotate(body.bump_edge_units[0], turn), rotate(body.bump_edge_units[1], turn)];
-        let bump = (body.bump_half_cos, body.bump_half_sin);
-        readings.push(scalar_nearest(shapes, position, turn, edges, bump, body.radius + body.bump_range));
-        readings
+        let cone = |sonar: &SonarMount| Cone {
+            apex: position + rotate(sonar.mount_unit, turn) * body.radius,
+            axis: rotate(sonar.axis_unit, turn),
+            edges: [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)],
+            cos_half: body.cone_half_cos,
+            sin_half: body.cone_half_sin,
+            range: body.sonar_range(),
+        };
+        body.sonars.iter().map(|sonar| nearest_in_cone(shapes, &cone(sonar))).collect()
     }
 
     fn lane_readings(body: &RobotBody, shapes: &[Aabb], position: Point, heading: f32) -> Vec<Option<f32>> {
@@ -404,9 +316,16 @@ mod tests {
         let mut readings: Vec<Option<f32>> =
             quads.iter().flat_map(|quad| quad.turned(turn).nearest(&bounds, position)).collect();
         // The unused lanes never read.
-        assert!(readings[cone_count(body)..].iter().all(Option::is_none));
-        readings.truncate(cone_count(body));
+        assert!(readings[body.sonars.len()..].iter().all(Option::is_none));
+        readings.truncate(body.sonars.len());
         readings
+    }
+
+    /// obelix without its two rear side sonars: a quad with two unused lanes.
+    fn obelix_with_six_sonars() -> RobotBody {
+        let mut body = obelix();
+        body.sonars.truncate(6);
+        body
     }
 
     fn obelix() -> RobotBody {
@@ -458,7 +377,7 @@ mod tests {
             shapes in proptest::collection::vec(rectangle_near_the_robot(), 0..9),
             x in -3.0f32..3.0, y in -3.0f32..3.0, heading in heading(),
         ) {
-            for body in [obelix(), obelix_with_edges_along_the_axes()] {
+            for body in [obelix(), obelix_with_edges_along_the_axes(), obelix_with_six_sonars()] {
                 let position = Point::new(x, y);
                 let scalar = scalar_readings(&body, &shapes, position, heading);
                 prop_assert_eq!(bits(&lane_readings(&body, &shapes, position, heading)), bits(&scalar));
@@ -489,10 +408,10 @@ mod tests {
                     turned.off_axis::<false>(&Bounds::of(&shape), apex_x, apex_y)
                 };
                 for lane in 0..4 {
-                    let Some(spec) = cone_spec(&body, index * 4 + lane) else { continue };
-                    let apex = position + rotate(spec.mount, turn) * body.radius;
-                    let axis = if spec.axis_is_heading { turn } else { rotate(spec.axis, turn) };
-                    let edges = [rotate(spec.edges[0], turn), rotate(spec.edges[1], turn)];
+                    let sonar = &body.sonars[index * 4 + lane];
+                    let apex = position + rotate(sonar.mount_unit, turn) * body.radius;
+                    let axis = rotate(sonar.axis_unit, turn);
+                    let edges = [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)];
                     let scalar = cone_distance_off_axis(&shape, apex, axis, edges).unwrap_or(f32::INFINITY);
                     prop_assert_eq!(lanes.to_array()[lane].to_bits(), scalar.to_bits(), "cone {}", index * 4 + lane);
                 }

@@ -34,8 +34,7 @@ pub fn direction(angle: f32) -> Vector {
 }
 
 /// `vector` turned by the angle whose unit vector is `by` (a complex multiplication). The cone
-/// lanes turn their cones with the same products; this scalar form is their tests' reference.
-#[cfg(test)]
+/// lanes turn the sonars' cones with the same products.
 pub(crate) fn rotate(vector: Vector, by: Vector) -> Vector {
     Vector::new(vector.x * by.x - vector.y * by.y, vector.x * by.y + vector.y * by.x)
 }
@@ -107,9 +106,9 @@ pub(crate) fn ray_entry(rectangle: &Aabb, origin: Point, unit: Vector) -> Option
 /// nearest point to the apex lies in the cone, that is the answer; otherwise the nearest point
 /// of the intersection lies on one of the cone's two edge rays, where a slab test finds it.
 /// Sensing runs these stages ([`nearest_point_in_cone`], [`off_axis_beyond`], then
-/// [`cone_distance_off_axis`]) four cones at a time in `cone_lanes`, tested bit for bit against
-/// a scalar loop made of these functions; they are its specification, compiled for the tests,
-/// and this composition is what the tests check against parry.
+/// [`cone_distance_off_axis`]) in [`nearest_in_cone`] for BUMP, and four sonars at a time in
+/// `cone_lanes`, which is tested bit for bit against [`nearest_in_cone`]; this composition is
+/// what the tests check against parry.
 #[cfg(test)]
 pub(crate) fn cone_distance_given_nearest(
     rectangle: &Aabb,
@@ -131,7 +130,7 @@ pub(crate) fn cone_distance_given_nearest(
 
 /// Whether the rectangle's nearest point, at offset `nearest` (of squared length `squared`)
 /// from the apex, lies in the cone: then its distance is the cone's answer for the rectangle.
-#[cfg(test)]
+#[inline]
 pub(crate) fn nearest_point_in_cone(nearest: Vector, squared: f32, axis: Vector, cos_half: f32) -> bool {
     // A small tolerance keeps an object exactly on the cone's edge inside it. Compared squared,
     // so that the square root is taken only for a point that is in the cone.
@@ -157,7 +156,7 @@ pub(crate) fn nearest_point_in_cone(nearest: Vector, squared: f32, axis: Vector,
 /// margin, `1e-4 (|along| + across)` added to `k`, is a thousand times the rounding of the
 /// edges' directions (about 1e-7 radians) and of `k` itself, so that the float ray casts it
 /// stands for can never come out nearer than the bound.
-#[cfg(test)]
+#[inline]
 pub(crate) fn off_axis_beyond(
     nearest: Vector,
     squared: f32,
@@ -174,7 +173,6 @@ pub(crate) fn off_axis_beyond(
 
 /// The cone's answer for a rectangle whose nearest point lies outside the cone: the nearest
 /// point of their intersection, which lies on one of the cone's two edge rays.
-#[cfg(test)]
 pub(crate) fn cone_distance_off_axis(rectangle: &Aabb, apex: Point, axis: Vector, edges: [Vector; 2]) -> Option<f32> {
     // A rectangle wholly behind the apex, or wholly outside one edge, is not in the cone: a
     // separating-line test on its corners, much cheaper than the two ray casts below. The
@@ -201,6 +199,52 @@ pub(crate) fn cone_distance_off_axis(rectangle: &Aabb, apex: Point, axis: Vector
         (Some(a), None) | (None, Some(a)) => Some(a),
         (None, None) => None,
     }
+}
+
+/// A cone by its apex, axis and edge rays (unit vectors), its half-angle's cosine and sine, and
+/// its reach from the apex.
+pub(crate) struct Cone {
+    pub(crate) apex: Point,
+    pub(crate) axis: Vector,
+    pub(crate) edges: [Vector; 2],
+    pub(crate) cos_half: f32,
+    pub(crate) sin_half: f32,
+    pub(crate) range: f32,
+}
+
+/// The nearest surface inside `cone` among `shapes`, if nearer than its range: the least
+/// distance found, so it does not depend on the order of the shapes. BUMP's query (one cone and
+/// rarely more than a shape), and the specification the sonars' lanes in `cone_lanes` are
+/// tested against bit for bit: a rectangle is skipped when its nearest point is beyond the
+/// nearest distance so far, ruled out by [`off_axis_beyond`] when that point misses the cone,
+/// and taken only when nearer than the nearest so far.
+pub(crate) fn nearest_in_cone(shapes: &[Aabb], cone: &Cone) -> Option<f32> {
+    let mut best: Option<f32> = None;
+    // The nearest distance so far (the range until something is found), and its square.
+    let (mut limit, mut limit_squared) = (cone.range, cone.range * cone.range);
+    for shape in shapes {
+        let nearest = closest_point(shape, cone.apex) - cone.apex;
+        let squared = nearest.norm_squared();
+        if squared >= limit_squared {
+            continue;
+        }
+        let distance = if squared <= 1e-12 {
+            Some(0.0)
+        } else if nearest_point_in_cone(nearest, squared, cone.axis, cone.cos_half) {
+            Some(squared.sqrt())
+        } else if off_axis_beyond(nearest, squared, cone.axis, cone.cos_half, cone.sin_half, limit) {
+            None
+        } else {
+            cone_distance_off_axis(shape, cone.apex, cone.axis, cone.edges)
+        };
+        if let Some(distance) = distance {
+            if distance < limit {
+                best = Some(distance);
+                (limit, limit_squared) = (distance, distance * distance);
+            }
+        }
+    }
+    best
 }
 
 /// How far a disk of `radius` at `center` can travel along `unit` before touching
