@@ -141,6 +141,47 @@ impl ConeQuad {
     }
 }
 
+/// What four sonars found: all ones in the lanes that found a surface, and its distance there.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct QuadReadings {
+    found: f32x4,
+    distance: f32x4,
+}
+
+impl QuadReadings {
+    /// Each lane's distance, if it found a surface.
+    #[cfg(test)]
+    pub(crate) fn distances(&self) -> [Option<f32>; 4] {
+        let (found, distance) = (self.found.move_mask(), self.distance.to_array());
+        std::array::from_fn(|lane| (found & (1 << lane) != 0).then_some(distance[lane]))
+    }
+
+    /// The percept bits of these four sonars, the first of which is unit `first_unit`: lane for
+    /// lane what `sensors::sonar_reading` makes of a distance (the first bin that holds it, or
+    /// the first bin for a surface nearer than its start when the profile says so), without a
+    /// branch on any lane's reading. Bit `unit * bins + bin`, as the percept orders them.
+    pub(crate) fn percept_bits(&self, body: &RobotBody, first_unit: usize) -> u32 {
+        let Some(first) = body.bins.first() else { return 0 };
+        let closer = if body.closer_reads_first_bin { !f32x4::ZERO } else { f32x4::ZERO };
+        let below = self.found & self.distance.cmp_lt(f32x4::splat(first.0));
+        let mut unread = self.found & !below;
+        let mut bits = 0u32;
+        for (bin, (min, max)) in body.bins.iter().enumerate() {
+            let inside = self.distance.cmp_ge(f32x4::splat(*min)) & self.distance.cmp_lt(f32x4::splat(*max));
+            let mut reads = unread & inside;
+            unread &= !inside;
+            if bin == 0 {
+                reads |= below & closer;
+            }
+            let lanes = reads.move_mask() as u32;
+            for lane in 0..4 {
+                bits |= ((lanes >> lane) & 1) << ((first_unit + lane) * body.bins.len() + bin);
+            }
+        }
+        bits
+    }
+}
+
 /// A rectangle's bounds, each in every lane: made once a step for each nearby rectangle, and
 /// read by every quad.
 #[derive(Debug, Clone, Copy)]
@@ -166,7 +207,7 @@ impl TurnedQuad {
     /// Each cone's nearest surface among `shapes`, for a robot centred at `position`, if
     /// nearer than the cone's range: lane for lane what the scalar loop finds (the least
     /// distance, whatever the order of the shapes).
-    pub(crate) fn nearest(&self, shapes: &[Bounds], position: Point) -> [Option<f32>; 4] {
+    pub(crate) fn nearest(&self, shapes: &[Bounds], position: Point) -> QuadReadings {
         if self.any_parallel {
             self.nearest_with::<true>(shapes, position)
         } else {
@@ -177,7 +218,7 @@ impl TurnedQuad {
     /// [`TurnedQuad::nearest`], with the slab test's care for edges parallel to an axis only
     /// when some edge is (`PARALLEL`): rare, since it takes a component of exactly zero.
     #[inline(always)]
-    fn nearest_with<const PARALLEL: bool>(&self, shapes: &[Bounds], position: Point) -> [Option<f32>; 4] {
+    fn nearest_with<const PARALLEL: bool>(&self, shapes: &[Bounds], position: Point) -> QuadReadings {
         // `position + offset`, as the scalar code makes each apex.
         let apex_x = f32x4::splat(position.x) + self.offset_x;
         let apex_y = f32x4::splat(position.y) + self.offset_y;
@@ -212,8 +253,7 @@ impl TurnedQuad {
             limit_squared = taken.blend(distance * distance, limit_squared);
             found |= taken;
         }
-        let (found, limit) = (found.move_mask(), limit.to_array());
-        std::array::from_fn(|lane| (found & (1 << lane) != 0).then_some(limit[lane]))
+        QuadReadings { found, distance: limit }
     }
 
     /// `cone_distance_off_axis` in every lane: the nearest point of a rectangle on one of the
@@ -314,7 +354,7 @@ mod tests {
         let quads = ConeQuad::for_body(body);
         let bounds: Vec<Bounds> = shapes.iter().map(Bounds::of).collect();
         let mut readings: Vec<Option<f32>> =
-            quads.iter().flat_map(|quad| quad.turned(turn).nearest(&bounds, position)).collect();
+            quads.iter().flat_map(|quad| quad.turned(turn).nearest(&bounds, position).distances()).collect();
         // The unused lanes never read.
         assert!(readings[body.sonars.len()..].iter().all(Option::is_none));
         readings.truncate(body.sonars.len());
@@ -416,6 +456,33 @@ mod tests {
                     prop_assert_eq!(lanes.to_array()[lane].to_bits(), scalar.to_bits(), "cone {}", index * 4 + lane);
                 }
             }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// The percept bits of four lanes are each lane's `sonar_reading`, for any distances and
+        /// any bins (out of order, overlapping, with gaps) either way about nearer surfaces.
+        #[test]
+        fn the_lanes_bits_are_each_sonars_reading(
+            distances in proptest::array::uniform4(proptest::option::of(prop_oneof![0.0f32..40.0, (0u32..9).prop_map(|k| k as f32 * 5.0)])),
+            bins in proptest::collection::vec((0u32..8, 1u32..5).prop_map(|(start, length)| (start as f32 * 5.0, (start + length) as f32 * 5.0)), 0..4),
+            closer in any::<bool>(), first_unit in 0usize..4,
+        ) {
+            let mut body = obelix();
+            (body.bins, body.closer_reads_first_bin) = (bins, closer);
+            let readings = QuadReadings {
+                found: f32x4::new(distances.map(|distance| if distance.is_some() { f32::from_bits(u32::MAX) } else { 0.0 })),
+                distance: f32x4::new(distances.map(|distance| distance.unwrap_or(f32::INFINITY))),
+            };
+            let mut expected = 0u32;
+            for (lane, distance) in distances.iter().enumerate() {
+                if let Some(bin) = crate::sim::sensors::sonar_reading(&body, *distance) {
+                    expected |= 1 << ((first_unit + lane) * body.bins.len() + bin);
+                }
+            }
+            prop_assert_eq!(readings.percept_bits(&body, first_unit), expected);
         }
     }
 

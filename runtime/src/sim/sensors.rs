@@ -37,6 +37,9 @@ impl Percept {
 }
 
 /// What one sonar unit reads: the index of its range bin, or `None` when nothing is in range.
+/// The definition that sensing's lanes (`cone_lanes::QuadReadings::percept_bits`) are tested
+/// against.
+#[cfg(test)]
 pub(crate) fn sonar_reading(body: &RobotBody, distance: Option<f32>) -> Option<usize> {
     let distance = distance?;
     if let Some(first) = body.bins.first() {
@@ -158,16 +161,12 @@ pub(crate) fn sense(
     if nearby == 0 {
         return Percept(bits);
     }
-    let bins = body.bins.len() as u32;
     let frames = scratch.frames.turned(body, heading);
     let bounds = &mut scratch.nearby_bounds;
     bounds.clear();
     bounds.extend(scratch.nearby[..nearby].iter().map(Bounds::of));
-    let readings = frames.turned.iter().flat_map(|quad| quad.nearest(bounds, position));
-    for (unit, distance) in readings.take(body.sonars.len()).enumerate() {
-        if let Some(bin) = sonar_reading(body, distance) {
-            bits |= 1 << (unit as u32 * bins + bin as u32);
-        }
+    for (quad_index, quad) in frames.turned.iter().enumerate() {
+        bits |= quad.nearest(bounds, position).percept_bits(body, quad_index * 4);
     }
     if touching > 0 {
         // BUMP looks from the robot's centre along its heading. Only the rectangles gathered as
