@@ -1,6 +1,7 @@
 //! Sense-and-act steps per second on each shipped world, on generated maps of 100, 1,000 and
-//! 10,000 obstacles at one density (the arena grows with them), and in one room with 3, 30 and
-//! 100 boxes, each as a ratio to the floor kernel run in this same process and to the original
+//! 10,000 obstacles at one density (the arena grows with them), in one room with 3, 30 and 100
+//! boxes, and with 1,000 and 10,000 boxes at the 100-box room's density (the room grows with
+//! them), each as a ratio to the floor kernel run in this same process and to the original
 //! room's rate.
 //!
 //!     cargo bench -p subsume-runtime --bench simulator
@@ -45,16 +46,24 @@ fn generated_map(obstacles: usize) -> String {
     text
 }
 
-/// The sparse map's floor (40 x 30 ft) with `boxes` boxes on a grid and nothing else, so that
-/// two rows differ only in the number of boxes.
-fn room_of_boxes(boxes: usize) -> String {
+/// The sparse map's floor (40 x 30 ft) with `boxes` boxes on a grid of places 36 in apart and
+/// nothing else, so that two rows differ only in the number of boxes; `scale` times as wide and
+/// as tall, with as many more places (a larger room at the same density of places).
+fn room_of_boxes(boxes: usize, scale: f32) -> String {
+    let (width, height) = (480.0 * scale, 360.0 * scale);
+    let (middle_x, middle_y) = (width / 2.0, height / 2.0);
+    // The coverage grid is limited to a million cells; the largest room needs larger ones.
+    let coverage_cell = (width / 990.0).max(3.0);
     let mut text = format!(
-        "name = \"boxes-{boxes}\"\nunits = \"in\"\ncoverage_cell = 3.0\nbox_size = 12.0\n[arena]\nwidth = 480.0\n\
-         height = 360.0\n[start]\nposition = [240.0, 180.0]\nheading = \"random\"\n"
+        "name = \"boxes-{boxes}\"\nunits = \"in\"\ncoverage_cell = {coverage_cell}\nbox_size = 12.0\n[arena]\n\
+         width = {width}\nheight = {height}\n[start]\nposition = [{middle_x}, {middle_y}]\nheading = \"random\"\n"
     );
-    // Twelve columns by ten rows of places 36 in apart, the middle one kept for the robot.
-    let places = (0..120).map(|index| (42.0 + (index % 12) as f32 * 36.0, 18.0 + (index / 12) as f32 * 36.0));
-    for (x, y) in places.filter(|(x, y)| (x - 240.0).abs() > 30.0 || (y - 180.0).abs() > 30.0).take(boxes) {
+    // Twelve columns by ten rows of places a scale, the middle one kept for the robot.
+    let (columns, rows) = ((12.0 * scale).round() as usize, (10.0 * scale).round() as usize);
+    let places = (0..columns * rows)
+        .map(|index| (42.0 + (index % columns) as f32 * 36.0, 18.0 + (index / columns) as f32 * 36.0));
+    let free = |(x, y): &(f32, f32)| (x - middle_x).abs() > 30.0 || (y - middle_y).abs() > 30.0;
+    for (x, y) in places.filter(free).take(boxes) {
         text.push_str(&format!("[[boxes]]\ncenter = [{x}, {y}]\n"));
     }
     text
@@ -84,10 +93,15 @@ fn main() {
         worlds.push(World::from_toml("generated", &generated_map(obstacles), &body).unwrap());
     }
     for boxes in [3, 30, 100] {
-        worlds.push(World::from_toml("boxes", &room_of_boxes(boxes), &body).unwrap());
+        worlds.push(World::from_toml("boxes", &room_of_boxes(boxes, 1.0), &body).unwrap());
+    }
+    for boxes in [1_000, 10_000] {
+        let scale = (boxes as f32 / 100.0).sqrt();
+        worlds.push(World::from_toml("boxes", &room_of_boxes(boxes, scale), &body).unwrap());
     }
     println!("{:<20} {:>10} {:>10} {:>8}", "world", "steps/s", "kernel/s", "ratio");
     let mut original_rate = 0.0;
+    let mut rate_of = std::collections::HashMap::new();
     for world in &worlds {
         // Interleave kernel and simulator rounds and keep each one's best, so that drift in the
         // machine's speed affects both alike.
@@ -99,6 +113,7 @@ fn main() {
         if world.name == "original" {
             original_rate = best_simulator;
         }
+        rate_of.insert(world.name.clone(), best_simulator);
         println!(
             "{:<20} {:>10.0} {:>10.0} {:>7.2}x   ({} statics, {} boxes, {:.0} in square, {:.2}x original's rate)",
             world.name,
@@ -111,4 +126,13 @@ fn main() {
             best_simulator / original_rate.max(1.0)
         );
     }
+    // The goals of the speed issue, as ratios of steps per second.
+    let slower = |many: &str, few: &str| rate_of[few] / rate_of[many];
+    println!(
+        "a step with 100 boxes in the room costs {:.2}x one with 3; at the 100-box room's density, \
+         1,000 and 10,000 boxes cost {:.2}x and {:.2}x one with 100",
+        slower("boxes-100", "boxes-3"),
+        slower("boxes-1000", "boxes-100"),
+        slower("boxes-10000", "boxes-100")
+    );
 }
