@@ -411,20 +411,34 @@ impl World {
                     .fail::<()>("start.position", format!("the robot's disk at the start overlaps obstacles[{index}]"));
             }
         }
-        let mut box_shapes: Vec<Aabb> = Vec::with_capacity(box_centers.len());
+        // Each box against the obstacles and the boxes before it, through grids rather than
+        // every pair, so that a world of many boxes loads in time proportional to its size (a
+        // scan of every pair took 0.14 s for 10,000 boxes, and would take about 14 s for
+        // 100,000). Either grid lists, for each box, a superset of what it can overlap, in index
+        // order, so the first overlap named is the one a scan would name.
+        let obstacle_grid = if box_centers.is_empty() {
+            SpatialIndex::default()
+        } else {
+            SpatialIndex::build(&obstacles, width, height, box_size)
+        };
+        let mut earlier_boxes = BoxGrid::new(box_size);
         for (index, center) in box_centers.iter().enumerate() {
             let field = format!("boxes[{index}].center");
             let shape = rectangle(*center, Vector::repeat(box_size));
+            let overlapped_obstacle = || {
+                let mut candidates = obstacle_grid.near(*center).iter().map(|index| *index as usize);
+                candidates.find(|obstacle| rectangles_overlap(&obstacles[*obstacle], &shape))
+            };
             if !arena.contains(&shape) {
                 check.fail::<()>(&field, "the box does not fit inside the arena there");
-            } else if let Some(obstacle) = obstacles.iter().position(|obstacle| rectangles_overlap(obstacle, &shape)) {
+            } else if let Some(obstacle) = overlapped_obstacle() {
                 check.fail::<()>(&field, format!("the box overlaps obstacles[{obstacle}]"));
-            } else if let Some(other) = box_shapes.iter().position(|other| rectangles_overlap(other, &shape)) {
+            } else if let Some(other) = earlier_boxes.first_overlapping(&shape) {
                 check.fail::<()>(&field, format!("the box overlaps boxes[{other}]"));
             } else if overlaps_disk(&shape, &robot, &robot_pose) {
                 check.fail::<()>(&field, "the box overlaps the robot's start position");
             }
-            box_shapes.push(shape);
+            earlier_boxes.insert(index, shape);
         }
         let generator = world
             .generate
@@ -665,6 +679,39 @@ fn generator_of(
     Some(generator)
 }
 
+/// The boxes of a world file seen so far, by the grid cell that holds each centre. Cells are
+/// twice a box wide, so that two boxes that overlap (centres less than a box apart on each
+/// axis) have their centres in the same or neighbouring cells, with room to spare for the
+/// rounding of the division that finds a cell.
+struct BoxGrid {
+    cell: f32,
+    cells: rustc_hash::FxHashMap<(i64, i64), Vec<(usize, Aabb)>>,
+}
+
+impl BoxGrid {
+    fn new(box_size: f32) -> BoxGrid {
+        BoxGrid { cell: (2.0 * box_size).max(f32::MIN_POSITIVE), cells: Default::default() }
+    }
+
+    fn cell_of(&self, shape: &Aabb) -> (i64, i64) {
+        let center = shape.center();
+        ((center.x / self.cell).floor() as i64, (center.y / self.cell).floor() as i64)
+    }
+
+    fn insert(&mut self, index: usize, shape: Aabb) {
+        let cell = self.cell_of(&shape);
+        self.cells.entry(cell).or_default().push((index, shape));
+    }
+
+    /// The lowest index of a box seen so far that overlaps `shape`, a box of the same size.
+    fn first_overlapping(&self, shape: &Aabb) -> Option<usize> {
+        let (column, row) = self.cell_of(shape);
+        let neighbours = (-1..=1).flat_map(|dy| (-1..=1).map(move |dx| (column + dx, row + dy)));
+        let candidates = neighbours.filter_map(|cell| self.cells.get(&cell)).flatten();
+        candidates.filter(|(_, other)| rectangles_overlap(other, shape)).map(|(index, _)| *index).min()
+    }
+}
+
 /// Parry's exact disk-against-cuboid test, used where correctness matters more than speed.
 pub(crate) fn overlaps_disk(rectangle: &Aabb, disk: &Ball, disk_pose: &Isometry<f32>) -> bool {
     let half = rectangle.half_extents();
@@ -683,5 +730,68 @@ fn plain_message(message: &str) -> String {
         "expected a whole number (one layout) or \"per_run\"".into()
     } else {
         message.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use subsume_dsl::robot::ProfileLibrary;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 300, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// The box checks, through their grids, name for each box what a scan of every pair
+        /// names: the first obstacle, or else the first earlier box, that it overlaps.
+        #[test]
+        fn box_overlaps_are_those_a_scan_of_every_pair_finds(
+            boxes in proptest::collection::vec((0u32..40, 0u32..28), 0..40),
+            obstacles in proptest::collection::vec((0u32..40, 0u32..28, 1u32..8, 1u32..8), 0..6),
+        ) {
+            // Centres on a 3 in lattice of a 120 x 84 in arena, so that 12 in boxes often
+            // overlap, touch, or miss by a lattice step, and some stick out of the arena.
+            let body = RobotBody::from_profile(&ProfileLibrary::default().find("obelix").unwrap().unwrap());
+            let mut text = String::from(
+                "name = \"room\"\nunits = \"in\"\ncoverage_cell = 3.0\nbox_size = 12.0\n[arena]\nwidth = 120.0\n\
+                 height = 84.0\n[start]\nposition = [100.0, 70.0]\nheading = 0.0\n",
+            );
+            let obstacle_shapes: Vec<Aabb> = obstacles
+                .iter()
+                .map(|(x, y, w, h)| rectangle(Point::new(*x as f32 * 3.0, *y as f32 * 3.0), Vector::new(*w as f32 * 3.0, *h as f32 * 3.0)))
+                .collect();
+            for shape in &obstacle_shapes {
+                let (center, size) = (shape.center(), shape.extents());
+                text.push_str(&format!("[[obstacles]]\ncenter = [{}, {}]\nsize = [{}, {}]\n", center.x, center.y, size.x, size.y));
+            }
+            for (x, y) in &boxes {
+                text.push_str(&format!("[[boxes]]\ncenter = [{}, {}]\n", *x as f32 * 3.0, *y as f32 * 3.0));
+            }
+            let found: Vec<(String, String)> = match World::from_toml("room.toml", &text, &body) {
+                Ok(_) => Vec::new(),
+                Err(problems) => problems.problems.into_iter().filter(|problem| problem.field.starts_with("boxes[")).map(|problem| (problem.field, problem.message)).collect(),
+            };
+            let arena = Aabb::new(Point::origin(), Point::new(120.0, 84.0));
+            let (robot, pose) = (Ball::new(body.radius), Isometry::translation(100.0, 70.0));
+            let mut expected = Vec::new();
+            let mut earlier: Vec<Aabb> = Vec::new();
+            for (index, (x, y)) in boxes.iter().enumerate() {
+                let shape = rectangle(Point::new(*x as f32 * 3.0, *y as f32 * 3.0), Vector::repeat(12.0));
+                let message = if !arena.contains(&shape) {
+                    Some("the box does not fit inside the arena there".to_string())
+                } else if let Some(obstacle) = obstacle_shapes.iter().position(|obstacle| rectangles_overlap(obstacle, &shape)) {
+                    Some(format!("the box overlaps obstacles[{obstacle}]"))
+                } else if let Some(other) = earlier.iter().position(|other| rectangles_overlap(other, &shape)) {
+                    Some(format!("the box overlaps boxes[{other}]"))
+                } else if overlaps_disk(&shape, &robot, &pose) {
+                    Some("the box overlaps the robot's start position".to_string())
+                } else {
+                    None
+                };
+                expected.extend(message.map(|message| (format!("boxes[{index}].center"), message)));
+                earlier.push(shape);
+            }
+            prop_assert_eq!(found, expected);
+        }
     }
 }
