@@ -141,6 +141,33 @@ impl ConeQuad {
     }
 }
 
+/// A quad's search in progress: its apexes, each lane's nearest distance so far (the range
+/// until something is found) and its square, and the lanes that found something.
+struct Search {
+    apex_x: f32x4,
+    apex_y: f32x4,
+    limit: f32x4,
+    limit_squared: f32x4,
+    found: f32x4,
+}
+
+impl Search {
+    /// A rectangle's nearest offset from each apex and its square: `closest_point`'s clamp as
+    /// a maximum and a minimum, the same number for ordered bounds but for the sign of a zero,
+    /// which no later test sees (squares, an absolute value, comparisons with zero, sums with
+    /// nonzero terms).
+    #[inline(always)]
+    fn nearest(&self, bounds: &Bounds) -> (f32x4, f32x4, f32x4) {
+        let nearest_x = self.apex_x.fast_max(bounds.min_x).fast_min(bounds.max_x) - self.apex_x;
+        let nearest_y = self.apex_y.fast_max(bounds.min_y).fast_min(bounds.max_y) - self.apex_y;
+        (nearest_x, nearest_y, nearest_x * nearest_x + nearest_y * nearest_y)
+    }
+
+    fn readings(&self) -> QuadReadings {
+        QuadReadings { found: self.found, distance: self.limit }
+    }
+}
+
 /// What four sonars found: all ones in the lanes that found a surface, and its distance there.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct QuadReadings {
@@ -219,41 +246,80 @@ impl TurnedQuad {
     /// when some edge is (`PARALLEL`): rare, since it takes a component of exactly zero.
     #[inline(always)]
     fn nearest_with<const PARALLEL: bool>(&self, shapes: &[Bounds], position: Point) -> QuadReadings {
-        // `position + offset`, as the scalar code makes each apex.
-        let apex_x = f32x4::splat(position.x) + self.offset_x;
-        let apex_y = f32x4::splat(position.y) + self.offset_y;
-        let (mut limit, mut limit_squared) = (self.range, self.range_squared);
-        let mut found = f32x4::ZERO;
+        let mut search = self.search(position);
         for bounds in shapes {
-            // The nearest point: `closest_point`'s clamp as a maximum and a minimum, the same
-            // number for ordered bounds but for the sign of a zero, which no test below sees
-            // (squares, an absolute value, comparisons with zero, sums with nonzero terms).
-            let nearest_x = apex_x.fast_max(bounds.min_x).fast_min(bounds.max_x) - apex_x;
-            let nearest_y = apex_y.fast_max(bounds.min_y).fast_min(bounds.max_y) - apex_y;
-            let squared = nearest_x * nearest_x + nearest_y * nearest_y;
-            let in_range = squared.cmp_lt(limit_squared);
+            let (nearest_x, nearest_y, squared) = search.nearest(bounds);
+            let in_range = squared.cmp_lt(search.limit_squared);
             if in_range.none() {
                 continue;
             }
-            let touching = squared.cmp_le(f32x4::splat(1e-12));
-            // `nearest_point_in_cone`.
-            let along = nearest_x * self.axis_x + nearest_y * self.axis_y;
-            let in_cone = along.cmp_ge(f32x4::ZERO) & (along * along).cmp_ge(self.cos_squared * squared);
-            // `off_axis_beyond`.
-            let across = (nearest_x * self.axis_y - nearest_y * self.axis_x).abs();
-            let reach = along * self.cos_half + across * self.sin_half + f32x4::splat(1e-4) * (along.abs() + across);
-            let beyond = squared.cmp_ge(limit * reach);
-            let mut distance = touching.blend(f32x4::ZERO, in_cone.blend(squared.sqrt(), NOWHERE));
-            let off_axis = in_range & !touching & !in_cone & !beyond;
-            if off_axis.any() {
-                distance = off_axis.blend(self.off_axis::<PARALLEL>(bounds, apex_x, apex_y), distance);
-            }
-            let taken = in_range & distance.cmp_lt(limit);
-            limit = taken.blend(distance, limit);
-            limit_squared = taken.blend(distance * distance, limit_squared);
-            found |= taken;
+            self.take::<PARALLEL>(&mut search, bounds, (nearest_x, nearest_y, squared), in_range);
         }
-        QuadReadings { found, distance: limit }
+        search.readings()
+    }
+
+    /// Two quads' nearest surfaces in one pass over `shapes` (the eight sonars of the common
+    /// body), with one range branch a rectangle for both: what [`TurnedQuad::nearest`] finds
+    /// for each. Half the loop's ends and range branches, each mispredicted on a few steps.
+    pub(crate) fn nearest_pair(quads: [&TurnedQuad; 2], shapes: &[Bounds], position: Point) -> [QuadReadings; 2] {
+        if quads[0].any_parallel || quads[1].any_parallel {
+            return quads.map(|quad| quad.nearest(shapes, position));
+        }
+        let mut searches = quads.map(|quad| quad.search(position));
+        for bounds in shapes {
+            let [first, second] = [searches[0].nearest(bounds), searches[1].nearest(bounds)];
+            let in_range = [first.2.cmp_lt(searches[0].limit_squared), second.2.cmp_lt(searches[1].limit_squared)];
+            if (in_range[0] | in_range[1]).none() {
+                continue;
+            }
+            let [search_first, search_second] = &mut searches;
+            quads[0].take::<false>(search_first, bounds, first, in_range[0]);
+            quads[1].take::<false>(search_second, bounds, second, in_range[1]);
+        }
+        searches.map(|search| search.readings())
+    }
+
+    /// A search of these cones from a robot centred at `position`: each apex as the scalar
+    /// code makes it (`position + offset`), nothing found, the limits at the range.
+    #[inline(always)]
+    fn search(&self, position: Point) -> Search {
+        Search {
+            apex_x: f32x4::splat(position.x) + self.offset_x,
+            apex_y: f32x4::splat(position.y) + self.offset_y,
+            limit: self.range,
+            limit_squared: self.range_squared,
+            found: f32x4::ZERO,
+        }
+    }
+
+    /// The rest of the cone query for a rectangle some lane has in range (`in_range`), given
+    /// its nearest offset and that offset's square: the stages in the scalar order, and the
+    /// lanes that take its distance.
+    #[inline(always)]
+    fn take<const PARALLEL: bool>(
+        &self,
+        search: &mut Search,
+        bounds: &Bounds,
+        (nearest_x, nearest_y, squared): (f32x4, f32x4, f32x4),
+        in_range: f32x4,
+    ) {
+        let touching = squared.cmp_le(f32x4::splat(1e-12));
+        // `nearest_point_in_cone`.
+        let along = nearest_x * self.axis_x + nearest_y * self.axis_y;
+        let in_cone = along.cmp_ge(f32x4::ZERO) & (along * along).cmp_ge(self.cos_squared * squared);
+        // `off_axis_beyond`.
+        let across = (nearest_x * self.axis_y - nearest_y * self.axis_x).abs();
+        let reach = along * self.cos_half + across * self.sin_half + f32x4::splat(1e-4) * (along.abs() + across);
+        let beyond = squared.cmp_ge(search.limit * reach);
+        let mut distance = touching.blend(f32x4::ZERO, in_cone.blend(squared.sqrt(), NOWHERE));
+        let off_axis = in_range & !touching & !in_cone & !beyond;
+        if off_axis.any() {
+            distance = off_axis.blend(self.off_axis::<PARALLEL>(bounds, search.apex_x, search.apex_y), distance);
+        }
+        let taken = in_range & distance.cmp_lt(search.limit);
+        search.limit = taken.blend(distance, search.limit);
+        search.limit_squared = taken.blend(distance * distance, search.limit_squared);
+        search.found |= taken;
     }
 
     /// `cone_distance_off_axis` in every lane: the nearest point of a rectangle on one of the
@@ -353,8 +419,14 @@ mod tests {
         let turn = direction(heading);
         let quads = ConeQuad::for_body(body);
         let bounds: Vec<Bounds> = shapes.iter().map(Bounds::of).collect();
+        let turned: Vec<TurnedQuad> = quads.iter().map(|quad| quad.turned(turn)).collect();
         let mut readings: Vec<Option<f32>> =
-            quads.iter().flat_map(|quad| quad.turned(turn).nearest(&bounds, position).distances()).collect();
+            turned.iter().flat_map(|quad| quad.nearest(&bounds, position).distances()).collect();
+        // Two quads in one pass find what each finds alone.
+        if let [first, second] = &turned[..] {
+            let pair = TurnedQuad::nearest_pair([first, second], &bounds, position).map(|quad| quad.distances());
+            assert_eq!(bits(&pair.concat()), bits(&readings));
+        }
         // The unused lanes never read.
         assert!(readings[body.sonars.len()..].iter().all(Option::is_none));
         readings.truncate(body.sonars.len());

@@ -165,8 +165,13 @@ pub(crate) fn sense(
     let bounds = &mut scratch.nearby_bounds;
     bounds.clear();
     bounds.extend(scratch.nearby[..nearby].iter().map(Bounds::of));
-    for (quad_index, quad) in frames.turned.iter().enumerate() {
-        bits |= quad.nearest(bounds, position).percept_bits(body, quad_index * 4);
+    if let [first, second] = &frames.turned[..] {
+        let readings = TurnedQuad::nearest_pair([first, second], bounds, position);
+        bits |= readings[0].percept_bits(body, 0) | readings[1].percept_bits(body, 4);
+    } else {
+        for (quad_index, quad) in frames.turned.iter().enumerate() {
+            bits |= quad.nearest(bounds, position).percept_bits(body, quad_index * 4);
+        }
     }
     if touching > 0 {
         // BUMP looks from the robot's centre along its heading. Only the rectangles gathered as
