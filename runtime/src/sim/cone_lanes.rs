@@ -76,8 +76,8 @@ pub(crate) struct TurnedQuad {
 
 impl ConeQuad {
     /// A body's sonars four to a quad, in order, then unused lanes.
-    pub(crate) fn for_body(body: &RobotBody) -> Vec<ConeQuad> {
-        (0..body.sonars.len().div_ceil(4)).map(|quad| ConeQuad::lanes(body, quad * 4)).collect()
+    pub(crate) fn for_body(body: &RobotBody) -> impl Iterator<Item = ConeQuad> + '_ {
+        (0..body.sonars.len().div_ceil(4)).map(|quad| ConeQuad::lanes(body, quad * 4))
     }
 
     fn lanes(body: &RobotBody, first: usize) -> ConeQuad {
@@ -417,7 +417,7 @@ mod tests {
 
     fn lane_readings(body: &RobotBody, shapes: &[Aabb], position: Point, heading: f32) -> Vec<Option<f32>> {
         let turn = direction(heading);
-        let quads = ConeQuad::for_body(body);
+        let quads: Vec<ConeQuad> = ConeQuad::for_body(body).collect();
         let bounds: Vec<Bounds> = shapes.iter().map(Bounds::of).collect();
         let turned: Vec<TurnedQuad> = quads.iter().map(|quad| quad.turned(turn)).collect();
         let mut readings: Vec<Option<f32>> =
@@ -510,7 +510,7 @@ mod tests {
         ) {
             let body = obelix_with_edges_along_the_axes();
             let (position, turn) = (Point::new(x, y), direction(heading));
-            for (index, quad) in ConeQuad::for_body(&body).iter().enumerate() {
+            for (index, quad) in ConeQuad::for_body(&body).enumerate() {
                 let turned = quad.turned(turn);
                 let apex_x = f32x4::splat(position.x) + turned.offset_x;
                 let apex_y = f32x4::splat(position.y) + turned.offset_y;
@@ -583,8 +583,8 @@ mod tests {
         }
         // Heading zero (index 0) turned the second body's edges along the axes: the special
         // case ran.
-        let turned = ConeQuad::for_body(&obelix_with_edges_along_the_axes())[0].turned(Vector::x());
+        let turned = ConeQuad::for_body(&obelix_with_edges_along_the_axes()).next().unwrap().turned(Vector::x());
         assert!(turned.any_parallel && turned.parallel_x[0].any() && turned.parallel_y[1].any());
-        assert!(!ConeQuad::for_body(&obelix())[0].turned(direction(0.3)).any_parallel);
+        assert!(!ConeQuad::for_body(&obelix()).next().unwrap().turned(direction(0.3)).any_parallel);
     }
 }

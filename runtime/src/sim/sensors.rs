@@ -99,7 +99,7 @@ impl SensingScratch {
 impl HeadingFrames {
     fn turned(&mut self, body: &RobotBody, heading: f32) -> &HeadingFrames {
         if self.unturned.is_empty() {
-            self.unturned = ConeQuad::for_body(body);
+            self.unturned.extend(ConeQuad::for_body(body));
             self.heading = None;
         }
         if self.heading != Some(heading.to_bits()) {
