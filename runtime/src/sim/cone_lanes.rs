@@ -397,21 +397,15 @@ impl TurnedQuad {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::geometry::{cone_distance_off_axis, direction, nearest_in_cone, rotate, Cone};
+    use crate::sim::geometry::{cone_distance_off_axis, direction, nearest_in_cone};
+    use crate::sim::sensors::sonar_cone;
     use proptest::prelude::*;
     use subsume_dsl::robot::ProfileLibrary;
 
     /// Every sonar of `body` at `position` and `heading`, by the scalar query.
     fn scalar_readings(body: &RobotBody, shapes: &[Aabb], position: Point, heading: f32) -> Vec<Option<f32>> {
         let turn = direction(heading);
-        let cone = |sonar: &SonarMount| Cone {
-            apex: position + rotate(sonar.mount_unit, turn) * body.radius,
-            axis: rotate(sonar.axis_unit, turn),
-            edges: [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)],
-            cos_half: body.cone_half_cos,
-            sin_half: body.cone_half_sin,
-            range: body.sonar_range(),
-        };
+        let cone = |sonar| sonar_cone(body, sonar, position, turn);
         body.sonars.iter().map(|sonar| nearest_in_cone(shapes, &cone(sonar))).collect()
     }
 
@@ -520,11 +514,8 @@ mod tests {
                     turned.off_axis::<false>(&Bounds::of(&shape), apex_x, apex_y)
                 };
                 for lane in 0..4 {
-                    let sonar = &body.sonars[index * 4 + lane];
-                    let apex = position + rotate(sonar.mount_unit, turn) * body.radius;
-                    let axis = rotate(sonar.axis_unit, turn);
-                    let edges = [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)];
-                    let scalar = cone_distance_off_axis(&shape, apex, axis, edges).unwrap_or(f32::INFINITY);
+                    let cone = sonar_cone(&body, &body.sonars[index * 4 + lane], position, turn);
+                    let scalar = cone_distance_off_axis(&shape, cone.apex, cone.axis, cone.edges).unwrap_or(f32::INFINITY);
                     prop_assert_eq!(lanes.to_array()[lane].to_bits(), scalar.to_bits(), "cone {}", index * 4 + lane);
                 }
             }

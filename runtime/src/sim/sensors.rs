@@ -114,6 +114,25 @@ impl HeadingFrames {
     }
 }
 
+/// A sonar's cone for the scalar query, at `position` and the heading whose unit vector is
+/// `turn`: the definition the tests hold the lanes' turned cones to.
+#[cfg(test)]
+pub(crate) fn sonar_cone(
+    body: &RobotBody,
+    sonar: &crate::sim::body::SonarMount,
+    position: Point,
+    turn: Vector,
+) -> Cone {
+    Cone {
+        apex: position + rotate(sonar.mount_unit, turn) * body.radius,
+        axis: rotate(sonar.axis_unit, turn),
+        edges: [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)],
+        cos_half: body.cone_half_cos,
+        sin_half: body.cone_half_sin,
+        range: body.sonar_range(),
+    }
+}
+
 /// Writes `value` at place `*count` of `buffer`, and counts it when `keep`: a gather with no
 /// branch on `keep`, which the shapes around a robot in a crowded room make unpredictable (a
 /// mispredicted branch costs about what a hundred instructions do). The buffer only grows, to
@@ -208,14 +227,7 @@ mod tests {
         let turn = direction(heading);
         let mut bits = 0u32;
         for (unit, sonar) in body.sonars.iter().enumerate() {
-            let cone = Cone {
-                apex: position + rotate(sonar.mount_unit, turn) * body.radius,
-                axis: rotate(sonar.axis_unit, turn),
-                edges: [rotate(sonar.edge_units[0], turn), rotate(sonar.edge_units[1], turn)],
-                cos_half: body.cone_half_cos,
-                sin_half: body.cone_half_sin,
-                range: body.sonar_range(),
-            };
+            let cone = sonar_cone(body, sonar, position, turn);
             if let Some(bin) = sonar_reading(body, nearest_in_cone(&shapes, &cone)) {
                 bits |= 1 << (unit * body.bins.len() + bin);
             }
