@@ -41,6 +41,12 @@ pub(crate) struct ConeQuad {
     edge_x: [f32x4; 2],
     edge_y: [f32x4; 2],
     radius: f32x4,
+    reach: ConeReach,
+}
+
+/// What a heading does not change of four cones, lane by lane: their half-angle and reach.
+#[derive(Debug, Clone, Copy)]
+struct ConeReach {
     cos_half: f32x4,
     sin_half: f32x4,
     /// `(cos_half - 1e-6)^2`: the cone test's tolerance, as the scalar test squares it.
@@ -67,11 +73,7 @@ pub(crate) struct TurnedQuad {
     parallel_y: [f32x4; 2],
     /// Some lane's edge is parallel to an axis.
     any_parallel: bool,
-    cos_half: f32x4,
-    sin_half: f32x4,
-    cos_squared: f32x4,
-    range: f32x4,
-    range_squared: f32x4,
+    reach: ConeReach,
 }
 
 impl ConeQuad {
@@ -97,11 +99,13 @@ impl ConeQuad {
             edge_x: [lane(&|sonar| sonar.edge_units[0].x, 1.0), lane(&|sonar| sonar.edge_units[1].x, 1.0)],
             edge_y: [lane(&|sonar| sonar.edge_units[0].y, 0.0), lane(&|sonar| sonar.edge_units[1].y, 0.0)],
             radius: f32x4::splat(body.radius),
-            cos_half: sonar_lane(body.cone_half_cos),
-            sin_half: sonar_lane(body.cone_half_sin),
-            cos_squared: sonar_lane(tolerant * tolerant),
-            range: sonar_lane(range),
-            range_squared: sonar_lane(range * range),
+            reach: ConeReach {
+                cos_half: sonar_lane(body.cone_half_cos),
+                sin_half: sonar_lane(body.cone_half_sin),
+                cos_squared: sonar_lane(tolerant * tolerant),
+                range: sonar_lane(range),
+                range_squared: sonar_lane(range * range),
+            },
         }
     }
 
@@ -132,11 +136,7 @@ impl ConeQuad {
             any_parallel: (parallel_x[0] | parallel_x[1] | parallel_y[0] | parallel_y[1]).any(),
             parallel_x,
             parallel_y,
-            cos_half: self.cos_half,
-            sin_half: self.sin_half,
-            cos_squared: self.cos_squared,
-            range: self.range,
-            range_squared: self.range_squared,
+            reach: self.reach,
         }
     }
 }
@@ -286,8 +286,8 @@ impl TurnedQuad {
         Search {
             apex_x: f32x4::splat(position.x) + self.offset_x,
             apex_y: f32x4::splat(position.y) + self.offset_y,
-            limit: self.range,
-            limit_squared: self.range_squared,
+            limit: self.reach.range,
+            limit_squared: self.reach.range_squared,
             found: f32x4::ZERO,
         }
     }
@@ -306,10 +306,11 @@ impl TurnedQuad {
         let touching = squared.cmp_le(f32x4::splat(1e-12));
         // `nearest_point_in_cone`.
         let along = nearest_x * self.axis_x + nearest_y * self.axis_y;
-        let in_cone = along.cmp_ge(f32x4::ZERO) & (along * along).cmp_ge(self.cos_squared * squared);
+        let in_cone = along.cmp_ge(f32x4::ZERO) & (along * along).cmp_ge(self.reach.cos_squared * squared);
         // `off_axis_beyond`.
         let across = (nearest_x * self.axis_y - nearest_y * self.axis_x).abs();
-        let reach = along * self.cos_half + across * self.sin_half + f32x4::splat(1e-4) * (along.abs() + across);
+        let reach =
+            along * self.reach.cos_half + across * self.reach.sin_half + f32x4::splat(1e-4) * (along.abs() + across);
         let beyond = squared.cmp_ge(search.limit * reach);
         let mut distance = touching.blend(f32x4::ZERO, in_cone.blend(squared.sqrt(), NOWHERE));
         let off_axis = in_range & !touching & !in_cone & !beyond;
