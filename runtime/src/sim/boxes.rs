@@ -33,8 +33,10 @@ pub struct Boxes {
     /// Each box's slot and cell.
     slot_of: Vec<u32>,
     cell_of: Vec<u32>,
-    /// Scratch space for [`Boxes::near_in_order`], kept so that a step allocates nothing.
+    /// Scratch space for rebuilding the slots.
     found: Vec<u32>,
+    /// Scratch space for [`Boxes::hits_in_order`], kept so that a step allocates nothing.
+    hits: Vec<(u32, f32)>,
 }
 
 impl Boxes {
@@ -137,18 +139,27 @@ impl Boxes {
         }
     }
 
-    /// [`Boxes::near`] in the boxes' own order, for a caller whose result depends on the order
-    /// (a push shortens its limit as it meets boxes, and a contact just past the shortened limit
-    /// is then not counted).
-    pub(crate) fn near_in_order(&mut self, point: Point, reach: f32, mut visit: impl FnMut(usize, Point)) {
-        let mut found = std::mem::take(&mut self.found);
-        found.clear();
-        self.near(point, reach, |index, _| found.push(index as u32));
-        found.sort_unstable();
-        for index in &found {
-            visit(*index as usize, self.centers[*index as usize]);
-        }
-        self.found = found;
+    /// What `hit` finds for each box near `point` (as [`Boxes::near`] visits them), the boxes
+    /// it finds something for in the boxes' own order: for a caller whose result depends on the
+    /// order (a push shortens its limit as it meets boxes, and a contact just past the shortened
+    /// limit is then not counted). Only the hits are sorted, few or none on most steps, not
+    /// every box near.
+    pub(crate) fn hits_in_order(
+        &mut self,
+        point: Point,
+        reach: f32,
+        mut hit: impl FnMut(usize, Point) -> Option<f32>,
+    ) -> &[(u32, f32)] {
+        let mut hits = std::mem::take(&mut self.hits);
+        hits.clear();
+        self.near(point, reach, |index, center| {
+            if let Some(found) = hit(index, center) {
+                hits.push((index as u32, found));
+            }
+        });
+        hits.sort_unstable_by_key(|(index, _)| *index);
+        self.hits = hits;
+        &self.hits
     }
 
     /// The cells from `low` to `high` along one axis, clamped to the grid (a box pushed to the
@@ -233,6 +244,13 @@ mod tests {
                     prop_assert_eq!(visited[index], 1, "box {} at {:?} missed", index, center);
                 }
             }
+            // The hits, those of every third box here, come in the boxes' order, each once.
+            let expected: Vec<(u32, f32)> = (0..boxes.len())
+                .filter(|index| visited[*index] == 1 && index % 3 == 0)
+                .map(|index| (index as u32, boxes.centers()[index].x))
+                .collect();
+            let hits = boxes.hits_in_order(point, reach, |index, center| (index % 3 == 0).then_some(center.x));
+            prop_assert_eq!(hits, &expected[..]);
         }
     }
 }

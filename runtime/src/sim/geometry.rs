@@ -274,6 +274,31 @@ pub(crate) fn disk_sweep(rectangle: &Aabb, center: Point, unit: Vector, radius: 
     best
 }
 
+/// The unit normal from a disk's centre towards `rectangle` where they touch, if the disk of
+/// `radius` at `center` is within `margin` of it (its gap, distance minus radius, at most
+/// `margin`). `None` too when the centre is inside the rectangle or on its boundary, which a
+/// robot's disk never is: it never overlaps a box.
+///
+/// This is parry's disk-against-convex-shape contact (`parry2d::query::contact`, a `Ball`
+/// against a `Cuboid`) written out for its one case here, a centre outside: the same IEEE
+/// operations in the same order on the box's local frame, so the same normal, bit for bit but
+/// perhaps for the sign of a zero (a test checks it against parry), at a tenth of the cost.
+pub(crate) fn contact_normal(rectangle: &Aabb, center: Point, radius: f32, margin: f32) -> Option<Vector> {
+    let half = rectangle.half_extents();
+    let local = center - rectangle.center();
+    // The centre projected onto the box: moved in along each axis by how far it lies outside.
+    let below = -half - local;
+    let above = local - half;
+    let shift = below.sup(&Vector::zeros()) - above.sup(&Vector::zeros());
+    let towards = (local + shift) - local;
+    let squared = towards.norm_squared();
+    if squared <= f32::EPSILON * f32::EPSILON {
+        return None;
+    }
+    let length = squared.sqrt();
+    (length - radius <= margin).then(|| towards / length)
+}
+
 /// How far a rectangle can translate along `unit` before touching `obstacle`.
 pub(crate) fn rectangle_sweep(moving: &Aabb, obstacle: &Aabb, unit: Vector, limit: f32) -> Option<f32> {
     let half = moving.half_extents();
@@ -379,6 +404,32 @@ mod tests {
                     prop_assert!(ours.or(parry).is_some_and(grazing), "{:?} vs {:?}", ours, parry);
                 }
             }
+        }
+
+        #[test]
+        fn contact_normal_is_parrys_bit_for_bit(rectangle in arbitrary_rectangle(), x in -100.0f32..100.0, y in -100.0f32..100.0, radius in 1.0f32..12.0, margin in 0.0f32..40.0) {
+            let center = Point::new(x, y);
+            prop_assume!(point_distance(&rectangle, center) > 0.0);
+            let (cuboid, pose) = parry_cuboid(&rectangle);
+            let parry = parry2d::query::contact(&Isometry::translation(x, y), &Ball::new(radius), &pose, &cuboid, margin)
+                .expect("ball against cuboid is supported")
+                .map(|found| found.normal1.into_inner());
+            // `==` takes the two zeros for one: only a zero's sign may differ.
+            prop_assert_eq!(contact_normal(&rectangle, center, radius, margin), parry);
+        }
+
+        #[test]
+        fn contact_normal_is_parrys_at_the_contacts_a_push_makes(rectangle in arbitrary_rectangle(), angle in 0.0f32..std::f32::consts::TAU, along in -1.0f32..1.0, radius in 1.0f32..12.0) {
+            // A disk just off a face or a corner, where a push finds it (a skin's width away).
+            let unit = direction(angle);
+            let start = rectangle.center() + Vector::new(rectangle.half_extents().x * along, rectangle.half_extents().y * along) - unit * 200.0;
+            let Some(t) = disk_sweep(&rectangle, start, unit, radius, 400.0) else { return Ok(()) };
+            let center = start + unit * (t - 0.01);
+            let (cuboid, pose) = parry_cuboid(&rectangle);
+            let parry = parry2d::query::contact(&Isometry::translation(center.x, center.y), &Ball::new(radius), &pose, &cuboid, 0.02)
+                .expect("ball against cuboid is supported")
+                .map(|found| found.normal1.into_inner());
+            prop_assert_eq!(contact_normal(&rectangle, center, radius, 0.02), parry);
         }
 
         #[test]

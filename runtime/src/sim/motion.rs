@@ -7,10 +7,8 @@
 //! short of the full step.
 
 use crate::sim::boxes::Boxes;
-use crate::sim::geometry::{disk_sweep, point_distance, rectangle_sweep, Point, Vector};
+use crate::sim::geometry::{contact_normal, disk_sweep, point_distance, rectangle_sweep, Point, Vector};
 use crate::sim::world::{BoxContact, World};
-use parry2d::math::Isometry;
-use parry2d::shape::{Ball, Cuboid};
 
 /// Gap kept between surfaces that stop against each other, so that float rounding can never
 /// make them overlap. A hundredth of an inch is far below anything a sensor resolves.
@@ -43,18 +41,8 @@ fn box_motion(
     radius: f32,
 ) -> Vector {
     let BoxContact::Slip { friction } = contact_model else { return unit };
-    // The contact normal from parry's contact query between the robot's disk and the box.
-    let normal = parry2d::query::contact(
-        &Isometry::translation(contact.x, contact.y),
-        &Ball::new(radius),
-        &Isometry::translation(box_shape.center().x, box_shape.center().y),
-        &Cuboid::new(box_shape.half_extents()),
-        2.0 * SKIN,
-    )
-    .ok()
-    .flatten()
-    .map(|found| found.normal1.into_inner());
-    let Some(normal) = normal else { return unit };
+    // The contact normal, as parry's contact query between the robot's disk and the box gives it.
+    let Some(normal) = contact_normal(box_shape, contact, radius, 2.0 * SKIN) else { return unit };
     let along = unit.dot(&normal);
     if along <= 0.0 {
         // Grazing the box without pressing into it: nothing to push.
@@ -150,15 +138,18 @@ pub(crate) fn forward(
                     }
                 }
                 // Another box it can meet has its centre within a box's size and the travel. In
-                // the boxes' order: the limit shrinks as they are met.
+                // the boxes' order: the limit shrinks as they are met, and a box met just past
+                // the shrunk limit does not count.
                 let pushed_center = boxes.centers()[pushed];
-                boxes.near_in_order(pushed_center, world.box_size + box_free + 1.0, |other, center| {
-                    if other != pushed {
-                        if let Some(t) = rectangle_sweep(&box_shape, &world.box_shape(center), heading, box_free) {
-                            box_free = box_free.min((t - SKIN).max(0.0));
-                        }
-                    }
+                let limit = box_free;
+                let met = boxes.hits_in_order(pushed_center, world.box_size + limit + 1.0, |other, center| {
+                    (other != pushed).then(|| rectangle_sweep(&box_shape, &world.box_shape(center), heading, limit))?
                 });
+                for (_, t) in met {
+                    if *t <= box_free {
+                        box_free = box_free.min((t - SKIN).max(0.0));
+                    }
+                }
                 // A box pinned against something does not creep: it moves a real distance or
                 // not at all, and the robot behind it stops where the box stops.
                 let box_free = if box_free < SHORTEST_MOVE { 0.0 } else { box_free };
