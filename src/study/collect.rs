@@ -31,8 +31,10 @@ pub struct StudyRuns {
     pub seeds: Vec<u64>,
     /// A seed whose runs were made by another version of the study, if any.
     pub stale_seed: Option<u64>,
-    /// Per experiment and measure, each seed's value (in arrival order).
-    measures: BTreeMap<String, BTreeMap<String, Vec<(u64, f64)>>>,
+    /// Per experiment and measure, each seed's value: a column in the order of `seeds`, NaN
+    /// where the seed has no value (a value read or made is finite). Eight bytes a seed and
+    /// measure, the least a study can keep of what its paired tests and bootstraps resample.
+    measures: BTreeMap<String, BTreeMap<String, Vec<f64>>>,
     curves: CurveSums,
 }
 
@@ -210,14 +212,20 @@ impl StudyRuns {
                 self.stale_seed.get_or_insert(*seed);
             }
         }
+        let before = self.seeds.len();
         self.seeds.extend(&batch.seeds);
         for (experiment, columns) in &batch.measures {
             let into = self.measures.entry(experiment.clone()).or_default();
             for (name, values) in columns {
-                let values =
-                    batch.seeds.iter().zip(values).filter_map(|(seed, value)| value.map(|value| (*seed, value)));
-                into.entry(name.clone()).or_default().extend(values);
+                let column = into.entry(name.clone()).or_default();
+                // A measure first seen now is undefined for the seeds before.
+                column.resize(before, f64::NAN);
+                column.extend(values.iter().map(|value| value.filter(|value| value.is_finite()).unwrap_or(f64::NAN)));
             }
+        }
+        // A measure this batch lacks is undefined for its seeds.
+        for column in self.measures.values_mut().flat_map(BTreeMap::values_mut) {
+            column.resize(self.seeds.len(), f64::NAN);
         }
         add_curves(&mut self.curves, &batch.curves);
     }
@@ -232,7 +240,14 @@ impl StudyRuns {
         self.measures
             .get(experiment)
             .and_then(|measures| measures.get(measure))
-            .map(|values| values.iter().copied().collect())
+            .map(|values| {
+                self.seeds
+                    .iter()
+                    .zip(values)
+                    .filter(|(_, value)| !value.is_nan())
+                    .map(|(seed, value)| (*seed, *value))
+                    .collect()
+            })
             .unwrap_or_default()
     }
 

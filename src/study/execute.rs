@@ -56,14 +56,16 @@ pub fn run_seed(study: &Study, seed: u64) -> SeedRuns {
     SeedRuns { study: study.name.clone(), fingerprint: study.fingerprint.clone(), seed, runs }
 }
 
-/// chosen: a journal record holds up to 64 seeds of one study, so that the curves' sums are
-/// written once per 64 seeds; a kill loses at most that many finished seeds per study (Ctrl-C
-/// loses none: what finished is written before the process ends).
-const JOURNAL_BATCH: usize = 64;
+/// chosen: a journal record holds up to 256 seeds of one study, so that the curves' sums (about
+/// 1 MB of text for the M97 study, whatever the batch's size) are written once per 256 seeds,
+/// not once per seed; a kill loses at most that many finished seeds per study (Ctrl-C loses
+/// none: what finished is written before the process ends).
+const JOURNAL_BATCH: usize = 256;
 
-/// chosen: and no seed waits longer than 2 s to be written, so that a slow study still journals
-/// as it goes.
-const JOURNAL_DELAY: std::time::Duration = std::time::Duration::from_secs(2);
+/// chosen: and no seed waits longer than 10 s to be written, so that a slow study still
+/// journals as it goes, while a fast one writes its curves' sums a few times a minute rather
+/// than every 2 s (which made them two thirds of a 1,000-seed M97 journal).
+const JOURNAL_DELAY: std::time::Duration = std::time::Duration::from_secs(10);
 
 /// A mutex's value, also after a thread panicked holding it (the data is whole: every writer
 /// replaces it at once).
