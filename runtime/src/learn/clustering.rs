@@ -120,18 +120,22 @@ impl Cluster {
         // Doubling, bit by bit: the products over the first k + 1 bits are those over the first
         // k times bit k's factor, the very multiplications of the fold from 1.0 in bit order,
         // in 510 multiplications instead of 2,048.
-        self.prefix.clear();
-        self.prefix.reserve_exact(1 << bits);
-        self.prefix.push(1.0);
+        // In place, the new half written beside the old, so that the loop is two slices the
+        // compiler multiplies several entries at a time.
+        // Every entry is written below, so a prefix of the right length is not cleared first.
+        if self.prefix.len() != 1 << bits {
+            self.prefix.clear();
+            self.prefix.resize(1 << bits, 0.0);
+        }
+        self.prefix[0] = 1.0;
         for bit in 0..bits {
             let p = self.probabilities[bit];
-            let half = self.prefix.len();
-            for setting in 0..half {
-                let product = self.prefix[setting];
-                self.prefix[setting] = product * (1.0 - p);
-                self.prefix.push(product * p);
+            let (low, high) = self.prefix[..2 << bit].split_at_mut(1 << bit);
+            for (low, high) in low.iter_mut().zip(high) {
+                let product = *low;
+                *low = product * (1.0 - p);
+                *high = product * p;
             }
-            debug_assert_eq!(self.prefix.len(), 2 * half);
         }
     }
 }
