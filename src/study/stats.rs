@@ -228,11 +228,29 @@ pub fn prediction_interval(values: &[f64]) -> Option<[f64; 2]> {
 
 /// rliable's probability of improvement, unpaired: P(X > Y) + P(X = Y) / 2 over every pair of
 /// a run of A and a run of B.
+///
+/// Counted through B sorted, each run of A placed in it by two binary searches, instead of by
+/// every pair (10^8 pairs a comparison at 10,000 seeds): the wins and ties are whole numbers and
+/// the pairwise sum of ones and halves is exact, so the score is the same bits either way.
 pub fn probability_of_improvement(a: &[f64], b: &[f64]) -> f64 {
     if a.is_empty() || b.is_empty() {
         return f64::NAN;
     }
-    let score: f64 = a.iter().flat_map(|x| b.iter().map(move |y| win(*x, *y))).sum();
+    if a.iter().chain(b).any(|value| value.is_nan()) {
+        let score: f64 = a.iter().flat_map(|x| b.iter().map(move |y| win(*x, *y))).sum();
+        return score / (a.len() * b.len()) as f64;
+    }
+    let mut sorted = b.to_vec();
+    sorted.sort_unstable_by(f64::total_cmp);
+    let (mut wins, mut ties) = (0u64, 0u64);
+    for x in a {
+        let below = sorted.partition_point(|y| y < x);
+        let up_to = sorted.partition_point(|y| y <= x);
+        wins += below as u64;
+        ties += (up_to - below) as u64;
+    }
+    // Twice the score is a whole number below 2^53: exact, and halved exactly.
+    let score = (2 * wins + ties) as f64 / 2.0;
     score / (a.len() * b.len()) as f64
 }
 
@@ -284,8 +302,12 @@ pub fn sign_flip_p_value(differences: &[f64]) -> f64 {
         return extreme as f64 / f64::from(patterns);
     }
     let mut rng = Pcg64Mcg::seed_from_u64(RESAMPLING_SEED);
+    // A flip is the sign bit's, which is what negation does to every number: the same bits as
+    // `-d`, without a branch on a coin toss (mispredicted half the time, 20,000 flips of every
+    // seed per comparison).
+    let flipped = |d: f64, flip: bool| f64::from_bits(d.to_bits() ^ (u64::from(flip) << 63));
     let extreme = (0..RANDOM_FLIPS)
-        .filter(|_| at_least(differences.iter().map(|d| if rng.random::<bool>() { -d } else { *d }).sum()))
+        .filter(|_| at_least(differences.iter().map(|d| flipped(*d, rng.random::<bool>())).sum()))
         .count();
     (extreme + 1) as f64 / (RANDOM_FLIPS + 1) as f64
 }
@@ -470,6 +492,53 @@ mod tests {
             means[((quantile * (BOOTSTRAP_RESAMPLES - 1) as f64).round() as usize).min(BOOTSTRAP_RESAMPLES - 1)]
         };
         [at(0.025), at(0.975)]
+    }
+
+    /// The random sign flips are negations: the p-value is the bits of the test written with
+    /// `-d`, for differences with zeros of both signs.
+    #[test]
+    fn random_sign_flips_are_negations() {
+        let reference = |differences: &[f64]| {
+            let observed = differences.iter().sum::<f64>().abs();
+            let tolerance = 1e-12 * (1.0 + observed);
+            let mut rng = Pcg64Mcg::seed_from_u64(RESAMPLING_SEED);
+            let extreme = (0..RANDOM_FLIPS)
+                .filter(|_| {
+                    differences.iter().map(|d| if rng.random::<bool>() { -d } else { *d }).sum::<f64>().abs()
+                        >= observed - tolerance
+                })
+                .count();
+            (extreme + 1) as f64 / (RANDOM_FLIPS + 1) as f64
+        };
+        let mut rng = Pcg64Mcg::seed_from_u64(5);
+        for shift in [0.0, 0.1, 0.4] {
+            let differences: Vec<f64> =
+                (0..40).map(|index| if index % 7 == 0 { -0.0 } else { rng.random::<f64>() - 0.5 + shift }).collect();
+            assert_eq!(sign_flip_p_value(&differences).to_bits(), reference(&differences).to_bits());
+        }
+    }
+
+    /// The probability of improvement counted by sorting is the pairwise sum's bits, with ties,
+    /// signed zeros and repeated values.
+    #[test]
+    fn probability_of_improvement_by_sorting_is_the_pairwise_sum() {
+        let pairwise = |a: &[f64], b: &[f64]| {
+            let score: f64 = a.iter().flat_map(|x| b.iter().map(move |y| win(*x, *y))).sum();
+            score / (a.len() * b.len()) as f64
+        };
+        let mut rng = Pcg64Mcg::seed_from_u64(3);
+        for _ in 0..300 {
+            let (n, m) = (rng.random_range(1..40), rng.random_range(1..40));
+            let draw = |rng: &mut Pcg64Mcg| match rng.random_range(0..4) {
+                0 => 0.0,
+                1 => -0.0,
+                2 => f64::from(rng.random_range(-3..4)),
+                _ => rng.random::<f64>() - 0.5,
+            };
+            let a: Vec<f64> = (0..n).map(|_| draw(&mut rng)).collect();
+            let b: Vec<f64> = (0..m).map(|_| draw(&mut rng)).collect();
+            assert_eq!(probability_of_improvement(&a, &b).to_bits(), pairwise(&a, &b).to_bits(), "{a:?} {b:?}");
+        }
     }
 
     #[test]
