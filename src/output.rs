@@ -6,6 +6,17 @@ use std::path::{Path, PathBuf};
 
 /// Writes `bytes` to `path`. Without `force`, an existing file is left untouched and reported.
 pub fn write_file(path: &Path, bytes: &[u8], force: bool) -> Result<(), String> {
+    write_file_with(path, force, |file| file.write_all(bytes))
+}
+
+/// Writes to `path` what `write` writes, as [`write_file`] writes bytes (atomically, and not
+/// over an existing file without `force`), for an output too large to hold in memory first: a
+/// report that lists every seed of a 10,000-seed study.
+pub fn write_file_with(
+    path: &Path,
+    force: bool,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), String> {
     if !force && path.exists() {
         return Err(format!("{} already exists; pass --force to overwrite it", path.display()));
     }
@@ -13,9 +24,9 @@ pub fn write_file(path: &Path, bytes: &[u8], force: bool) -> Result<(), String> 
     std::fs::create_dir_all(directory).map_err(|error| format!("cannot create {}: {error}", directory.display()))?;
     let temporary = temporary_path(path);
     let written = (|| -> std::io::Result<()> {
-        let mut file = std::fs::File::create(&temporary)?;
-        file.write_all(bytes)?;
-        file.sync_all()
+        let mut file = std::io::BufWriter::new(std::fs::File::create(&temporary)?);
+        write(&mut file)?;
+        file.into_inner().map_err(std::io::IntoInnerError::into_error)?.sync_all()
     })();
     if let Err(error) = written {
         let _ = std::fs::remove_file(&temporary);
@@ -95,4 +106,29 @@ pub fn check_destinations(outputs: &[(&str, &Path)], force: bool) -> Result<(), 
             .map_err(|error| format!("{flag}: cannot write into {}: {error}", directory.display()))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A writer that fails part way leaves neither the file nor its temporary behind, and an
+    /// existing file is kept without `force`.
+    #[test]
+    fn a_failed_or_refused_write_leaves_nothing_behind() {
+        let folder = tempfile::tempdir().unwrap();
+        let path = folder.path().join("out.csv");
+        let failed = write_file_with(&path, false, |file| {
+            file.write_all(b"half a row")?;
+            Err(std::io::Error::other("disk full"))
+        });
+        assert!(failed.unwrap_err().contains("disk full"));
+        assert_eq!(std::fs::read_dir(folder.path()).unwrap().count(), 0);
+        write_file_with(&path, false, |file| file.write_all(b"first")).unwrap();
+        assert!(write_file_with(&path, false, |file| file.write_all(b"second")).unwrap_err().contains("--force"));
+        assert_eq!(std::fs::read(&path).unwrap(), b"first");
+        write_file_with(&path, true, |file| file.write_all(b"second")).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"second");
+        assert_eq!(std::fs::read_dir(folder.path()).unwrap().count(), 1);
+    }
 }

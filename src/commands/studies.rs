@@ -3,7 +3,7 @@
 
 use crate::html::replay::{replay_section, ReplayArm};
 use crate::html::report::{report_page, ReportFigure, ReportReplay, StudySection};
-use crate::output::{print_stdout, write_file};
+use crate::output::{print_stdout, write_file, write_file_with};
 use crate::pictures::encode_at;
 use crate::pictures::map::{map_svg, PathColour, TrialView};
 use crate::study::collect::CollectedRuns;
@@ -13,7 +13,7 @@ use crate::study::plots::{bar_chart, learning_curves, Bar, CurveSeries, LineStyl
 use crate::study::readings::Reading;
 use crate::study::robustness::{robustness, Robustness};
 use crate::study::summary::{summarise_all, StudySummary};
-use crate::study::write::{comparisons_csv, csv, json, markdown_preamble, study_markdown};
+use crate::study::write::{csv, markdown_preamble, study_markdown, write_comparisons_csv, write_json};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -416,11 +416,13 @@ pub fn write_report(
     }
     report.push_str(&tail);
     write_file(&out.join("report.md"), report.as_bytes(), true)?;
+    // One large output at a time: each is written, and dropped, before the next is made.
     let page = report_page("subsume reproduction report", &markdown_preamble(""), &sections, &tail);
     write_file(&out.join("report.html"), page.as_bytes(), true)?;
-    write_file(&out.join("results.json"), json(summaries, robustness)?.as_bytes(), true)?;
+    drop((page, sections));
+    write_file_with(&out.join("results.json"), true, |file| write_json(summaries, robustness, file))?;
     write_file(&out.join("results.csv"), csv(summaries).as_bytes(), true)?;
-    write_file(&out.join("comparisons.csv"), comparisons_csv(summaries).as_bytes(), true)?;
+    write_file_with(&out.join("comparisons.csv"), true, |file| write_comparisons_csv(summaries, file))?;
     // Printed after every file is written, so that a closed pipe loses nothing.
     print_stdout(&report)
 }

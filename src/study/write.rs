@@ -222,9 +222,10 @@ pub fn csv_field(text: &str) -> String {
 }
 
 /// Long CSV of the comparisons: one row per study, comparison and paired seed, with the
-/// comparison's verdict repeated, so that a reader can recompute every statistic.
-pub fn comparisons_csv(summaries: &[StudySummary]) -> String {
-    let mut out = String::from("study,claim,measure,relative_to,a,b,expect,verdict,holds,seed,a_value,b_value\n");
+/// comparison's verdict repeated, so that a reader can recompute every statistic. Written as it
+/// is made: at 10,000 seeds it is tens of megabytes.
+pub fn write_comparisons_csv(summaries: &[StudySummary], out: &mut dyn std::io::Write) -> std::io::Result<()> {
+    out.write_all(b"study,claim,measure,relative_to,a,b,expect,verdict,holds,seed,a_value,b_value\n")?;
     let field = csv_field;
     for summary in summaries {
         for result in &summary.comparisons {
@@ -233,33 +234,39 @@ pub fn comparisons_csv(summaries: &[StudySummary]) -> String {
                 serde_json::to_value(comparison.expect).ok().and_then(|value| value.as_str().map(str::to_string));
             let verdict =
                 serde_json::to_value(result.paired.verdict).ok().and_then(|value| value.as_str().map(str::to_string));
+            // The columns every row of this comparison repeats, made once.
+            let repeated = format!(
+                "{},{},{},{},{},{},{},{},{}",
+                field(&summary.name),
+                field(&comparison.claim),
+                comparison.measure,
+                comparison.relative_to.as_deref().unwrap_or(""),
+                field(&comparison.a),
+                field(&comparison.b),
+                expect.as_deref().unwrap_or(""),
+                verdict.as_deref().unwrap_or(""),
+                result.holds
+            );
             for ((seed, a), b) in result.seeds.iter().zip(&result.a_values).zip(&result.b_values) {
-                let _ = writeln!(
-                    out,
-                    "{},{},{},{},{},{},{},{},{},{seed},{a},{b}",
-                    field(&summary.name),
-                    field(&comparison.claim),
-                    comparison.measure,
-                    comparison.relative_to.as_deref().unwrap_or(""),
-                    field(&comparison.a),
-                    field(&comparison.b),
-                    expect.as_deref().unwrap_or(""),
-                    verdict.as_deref().unwrap_or(""),
-                    result.holds
-                );
+                writeln!(out, "{repeated},{seed},{a},{b}")?;
             }
         }
     }
-    out
+    Ok(())
 }
 
-/// The results document: every study's summary, keyed by study name.
-pub fn json(summaries: &[StudySummary], robustness: Option<&Robustness>) -> Result<String, String> {
+/// The results document: every study's summary, keyed by study name, written as it is made.
+pub fn write_json(
+    summaries: &[StudySummary],
+    robustness: Option<&Robustness>,
+    out: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
     let document: std::collections::BTreeMap<&str, &StudySummary> =
         summaries.iter().map(|summary| (summary.name.as_str(), summary)).collect();
     let mut results = serde_json::json!({ "format": "subsume-results", "version": 1, "studies": document });
     if let Some(table) = robustness {
-        results["robustness"] = serde_json::to_value(table).map_err(|error| error.to_string())?;
+        results["robustness"] = serde_json::to_value(table)?;
     }
-    serde_json::to_string_pretty(&results).map(|text| text + "\n").map_err(|error| error.to_string())
+    serde_json::to_writer_pretty(&mut *out, &results)?;
+    out.write_all(b"\n")
 }
