@@ -218,6 +218,12 @@ impl StudyRuns {
             let into = self.measures.entry(experiment.clone()).or_default();
             for (name, values) in columns {
                 let column = into.entry(name.clone()).or_default();
+                // Grown by a quarter at a time, not doubled: a study's columns are most of what
+                // it holds (8 bytes a seed and measure), and doubling could hold them twice.
+                let wanted = self.seeds.len();
+                if column.capacity() < wanted {
+                    column.reserve_exact((wanted - column.len()).max(column.capacity() / 4));
+                }
                 // A measure first seen now is undefined for the seeds before.
                 column.resize(before, f64::NAN);
                 column.extend(values.iter().map(|value| value.filter(|value| value.is_finite()).unwrap_or(f64::NAN)));

@@ -198,20 +198,40 @@ pub fn run_jobs(
 
 /// Cuts a torn last line (one without its newline, left by a kill or a full disk) off a
 /// journal, so that appending goes on from whole lines. Returns how many bytes were dropped.
+///
+/// Reads back from the end only as far as the last newline: a journal of 10,000 seeds is
+/// 150 MB, and is never read whole.
 pub fn repair_journal(path: &std::path::Path) -> Result<usize, String> {
-    let bytes = std::fs::read(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
-    if bytes.is_empty() || bytes.ends_with(b"\n") {
-        return Ok(0);
-    }
-    let keep = bytes.iter().rposition(|byte| *byte == b'\n').map_or(0, |index| index + 1);
-    let file = std::fs::OpenOptions::new()
+    use std::io::{Read, Seek, SeekFrom};
+    let failed = |error: std::io::Error| format!("cannot repair {}: {error}", path.display());
+    let mut file = std::fs::OpenOptions::new()
+        .read(true)
         .write(true)
         .open(path)
-        .map_err(|error| format!("cannot repair {}: {error}", path.display()))?;
-    file.set_len(keep as u64)
-        .and_then(|()| file.sync_data())
-        .map_err(|error| format!("cannot repair {}: {error}", path.display()))?;
-    Ok(bytes.len() - keep)
+        .map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+    let length = file.metadata().map_err(failed)?.len();
+    // The offset just past the last newline, found a block at a time from the end.
+    let mut keep = 0u64;
+    let mut end = length;
+    let mut block = vec![0u8; 64 * 1024];
+    while end > 0 {
+        let start = end.saturating_sub(block.len() as u64);
+        let part = &mut block[..(end - start) as usize];
+        file.seek(SeekFrom::Start(start)).and_then(|_| file.read_exact(part)).map_err(failed)?;
+        if end == length && part.last() == Some(&b'\n') {
+            return Ok(0);
+        }
+        if let Some(index) = part.iter().rposition(|byte| *byte == b'\n') {
+            keep = start + index as u64 + 1;
+            break;
+        }
+        end = start;
+    }
+    if keep == length {
+        return Ok(0);
+    }
+    file.set_len(keep).and_then(|()| file.sync_data()).map_err(failed)?;
+    Ok((length - keep) as usize)
 }
 
 /// Reads a journal or partial file of finished jobs (JSON lines) a record at a time, giving each
@@ -272,6 +292,29 @@ fn fold_records(
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// A torn last line is cut at the last newline, however long the lines are against the
+    /// blocks read back from the end; whole lines, an empty file and a file without any
+    /// newline are handled as reading it whole would.
+    #[test]
+    fn repair_cuts_exactly_the_torn_last_line() {
+        let folder = tempfile::tempdir().unwrap();
+        let path = folder.path().join("runs.jsonl");
+        let long = "x".repeat(150_000);
+        for (text, kept) in [
+            (String::new(), String::new()),
+            ("a\nb\n".to_string(), "a\nb\n".to_string()),
+            ("a\nb".to_string(), "a\n".to_string()),
+            ("torn".to_string(), String::new()),
+            (format!("{long}\n{long}"), format!("{long}\n")),
+            (format!("a\n{long}"), "a\n".to_string()),
+            (format!("{long}\n{long}\n"), format!("{long}\n{long}\n")),
+        ] {
+            std::fs::write(&path, &text).unwrap();
+            assert_eq!(repair_journal(&path).unwrap(), text.len() - kept.len());
+            assert_eq!(std::fs::read_to_string(&path).unwrap(), kept);
+        }
+    }
 
     fn record(seed: u64) -> String {
         let runs = SeedRuns {
