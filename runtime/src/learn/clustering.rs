@@ -119,10 +119,9 @@ impl Cluster {
         let bits = self.probabilities.len().min(PREFIX_BITS);
         // Doubling, bit by bit: the products over the first k + 1 bits are those over the first
         // k times bit k's factor, the very multiplications of the fold from 1.0 in bit order,
-        // in 510 multiplications instead of 2,048.
-        // In place, the new half written beside the old, so that the loop is two slices the
-        // compiler multiplies several entries at a time.
-        // Every entry is written below, so a prefix of the right length is not cleared first.
+        // in 510 multiplications instead of 2,048. In place, each new half written beside the
+        // old as two slices, which the compiler multiplies several entries at a time; every
+        // entry is written, so a prefix of the right length is not cleared first.
         if self.prefix.len() != 1 << bits {
             self.prefix.clear();
             self.prefix.resize(1 << bits, 0.0);

@@ -282,7 +282,8 @@ pub(crate) fn disk_sweep(rectangle: &Aabb, center: Point, unit: Vector, radius: 
 /// This is parry's disk-against-convex-shape contact (`parry2d::query::contact`, a `Ball`
 /// against a `Cuboid`) written out for its one case here, a centre outside: the same IEEE
 /// operations in the same order on the box's local frame, so the same normal, bit for bit but
-/// perhaps for the sign of a zero (a test checks it against parry), at a tenth of the cost.
+/// perhaps for the sign of a zero (a test checks it against parry), without the general query's
+/// dispatch, isometries and feature search.
 pub(crate) fn contact_normal(rectangle: &Aabb, center: Point, radius: f32, margin: f32) -> Option<Vector> {
     let half = rectangle.half_extents();
     let local = center - rectangle.center();
