@@ -312,3 +312,22 @@ fn ab_with_three_architectures_and_two_worlds_compares_every_pair_on_every_world
     assert_eq!(refused.status.code(), Some(1));
     assert!(text(&refused).contains("exactly two architectures"), "{}", text(&refused));
 }
+
+#[test]
+fn a_large_study_s_page_lists_the_first_thousand_seeds_and_its_data_files_every_seed() {
+    let out = scratch("many-seeds", false);
+    let output =
+        subsume(&["study", "tests/studies/many_seeds.toml", "--seeds", "1003", "--quiet", "--out", path_str(&out)]);
+    assert!(output.status.success(), "{}", text(&output));
+    let page = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert_eq!(page.matches("<tr><td class=\"number\">").count(), 1000, "one row a listed seed");
+    assert!(
+        page.contains("<tr><td class=\"number\">1000</td>") && !page.contains("<tr><td class=\"number\">1001</td>")
+    );
+    assert!(page.contains("The first 1000 of 1003 paired seeds; every seed is in <code>comparisons.csv</code>"));
+    let table = std::fs::read_to_string(out.join("comparisons.csv")).unwrap();
+    assert_eq!(table.lines().count(), 1 + 1003, "a header and a line a seed");
+    let document: serde_json::Value = serde_json::from_str(&results(&out)).unwrap();
+    let seeds = &document["studies"]["many_seeds"]["comparisons"][0]["seeds"];
+    assert_eq!(seeds.as_array().map(Vec::len), Some(1003));
+}

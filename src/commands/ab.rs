@@ -306,7 +306,8 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
     let jobs: Vec<(usize, u64)> =
         (0..studies.len()).flat_map(|study| (1..=arguments.seeds as u64).map(move |seed| (study, seed))).collect();
     let execution = Execution { jobs: arguments.jobs, quiet: arguments.quiet, journal: None };
-    let mut runs = CollectedRuns::new(&studies);
+    // No output directory: measures beyond a block wait in the system's temporary directory.
+    let mut runs = CollectedRuns::new(&studies, &std::env::temp_dir());
     run_jobs(&studies, &jobs, &execution, &AtomicBool::new(false), &mut runs)?;
     let summaries = summarise_all(&studies, arguments.seeds, &runs, arguments.holm, arguments.jobs)?;
     let mut shown = String::new();
@@ -538,7 +539,12 @@ fn html_report(
         }
         sections.push(StudySection { summary, markdown, figures: Vec::new(), replays });
     }
-    Ok(report_page("subsume A/B comparison", &preamble, &sections, ""))
+    let every_seed_in = if arguments.json.is_some() {
+        "every seed is in the file of <code>--json</code>"
+    } else {
+        "<code>--json FILE</code> writes every seed"
+    };
+    Ok(report_page("subsume A/B comparison", &preamble, &sections, "", every_seed_in))
 }
 
 /// One comparison's cells, as the table and the page show them.

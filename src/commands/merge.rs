@@ -47,7 +47,10 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
     };
     // Every part is a shard's journal with its shard.json beside it; together they must be
     // shards 1 to N of one run, each once.
-    let mut runs = CollectedRuns::new(&studies);
+    // Beside the first shard's journal: `--out` may not exist yet, and a shard's directory has
+    // held as much.
+    let scratch = arguments.parts[0].parent().filter(|parent| !parent.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let mut runs = CollectedRuns::new(&studies, scratch);
     let mut records: Vec<ShardRecord> = Vec::new();
     for part in &arguments.parts {
         let beside = part.parent().unwrap_or(Path::new(".")).join(SHARD_FILE);

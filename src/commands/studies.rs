@@ -160,7 +160,7 @@ pub fn run_studies(
         }
     }
     // The journal's records are folded one at a time, never held together.
-    let mut done = CollectedRuns::new(&studies);
+    let mut done = CollectedRuns::new(&studies, out);
     let (mut journaled, mut stale) = (0, Vec::new());
     if options.resume && journal.exists() {
         fold_journal(&journal, &mut |runs| {
@@ -417,7 +417,8 @@ pub fn write_report(
     report.push_str(&tail);
     write_file(&out.join("report.md"), report.as_bytes(), true)?;
     // One large output at a time: each is written, and dropped, before the next is made.
-    let page = report_page("subsume reproduction report", &markdown_preamble(""), &sections, &tail);
+    let every_seed_in = "every seed is in <code>comparisons.csv</code> and <code>results.json</code> beside this page";
+    let page = report_page("subsume reproduction report", &markdown_preamble(""), &sections, &tail, every_seed_in);
     write_file(&out.join("report.html"), page.as_bytes(), true)?;
     drop((page, sections));
     write_file_with(&out.join("results.json"), true, |file| write_json(summaries, robustness, file))?;

@@ -55,9 +55,15 @@ fn rendered(markdown: &str) -> String {
     html.replace("href=\"report.html#", "href=\"#")
 }
 
+/// chosen: a comparison's table on the page lists at most its first 1,000 paired seeds (and
+/// every seed with a replay), so that a large study's page stays one a browser opens (the
+/// 10,000-seed M97 study's page was 23 MB); the data files keep every seed.
+pub const SEEDS_LISTED: usize = 1_000;
+
 /// The whole page: the preamble, each study with its figures, runs and replays, then `tail`
 /// (the robustness table of `reproduce`), all in Markdown but the figures and replays.
-pub fn report_page(title: &str, preamble: &str, sections: &[StudySection], tail: &str) -> String {
+/// `every_seed_in` says (in HTML) where a comparison's seeds beyond `SEEDS_LISTED` are.
+pub fn report_page(title: &str, preamble: &str, sections: &[StudySection], tail: &str, every_seed_in: &str) -> String {
     let mut body = rendered(preamble);
     let mut with_replays = false;
     if sections.len() > 1 {
@@ -104,7 +110,9 @@ pub fn report_page(title: &str, preamble: &str, sections: &[StudySection], tail:
                 );
                 let _ =
                     writeln!(body, "<table><tr><th>seed</th><th>A</th><th>B</th><th>A - B</th><th>replays</th></tr>");
-                for ((seed, a), b) in result.seeds.iter().zip(&result.a_values).zip(&result.b_values) {
+                for (index, ((seed, a), b)) in
+                    result.seeds.iter().zip(&result.a_values).zip(&result.b_values).enumerate()
+                {
                     let links: Vec<String> = section
                         .replays
                         .iter()
@@ -121,6 +129,9 @@ pub fn report_page(title: &str, preamble: &str, sections: &[StudySection], tail:
                             )
                         })
                         .collect();
+                    if index >= SEEDS_LISTED && links.is_empty() {
+                        continue;
+                    }
                     let _ = writeln!(
                         body,
                         "<tr><td class=\"number\">{seed}</td><td class=\"number\">{}</td><td class=\"number\">{}</td><td class=\"number\">{}</td><td>{}</td></tr>",
@@ -130,7 +141,16 @@ pub fn report_page(title: &str, preamble: &str, sections: &[StudySection], tail:
                         links.join(" ")
                     );
                 }
-                body.push_str("</table></details>\n");
+                body.push_str("</table>");
+                if result.seeds.len() > SEEDS_LISTED {
+                    let _ = write!(
+                        body,
+                        "<p>The first {SEEDS_LISTED} of {} paired seeds{}; {every_seed_in}.</p>",
+                        result.seeds.len(),
+                        if section.replays.is_empty() { "" } else { " and those with replays" },
+                    );
+                }
+                body.push_str("</details>\n");
             }
         }
         if !section.replays.is_empty() {

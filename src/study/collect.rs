@@ -1,7 +1,8 @@
 //! Folding finished seed runs into what a study's summary needs, a seed or a journal's batch of
-//! seeds at a time, so that a study's memory does not grow with its learning curves: each
-//! seed's measures are kept (the paired tests and bootstrap intervals need them by seed, and the
-//! report lists them), while its curves are added into exact sums per sample point and dropped.
+//! seeds at a time, so that a study's memory does not grow with its seeds: each seed's measures
+//! are kept (the paired tests and bootstrap intervals need them by seed, and the report lists
+//! them) in a [`MeasureStore`], which holds them on disk beyond a block, while its curves are
+//! added into exact sums per sample point and dropped.
 //!
 //! The sums are exact (`exact_sum`, Shewchuk's partials) and rounded once when read, so a curve's
 //! mean is the correctly rounded mean of its seeds' values, whatever the order in which seeds
@@ -10,12 +11,14 @@
 use crate::study::exact_sum::ExactSum;
 use crate::study::execute::SeedRuns;
 use crate::study::file::Study;
+use crate::study::measure_store::MeasureStore;
 use crate::study::stats::{estimate_from_sums, Estimate};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashSet};
+use std::path::Path;
 
 /// Every seed run of a set of studies, folded as it arrives.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug)]
 pub struct CollectedRuns {
     studies: Vec<StudyRuns>,
     /// (study index, seed) of every run folded, to skip finished seeds on resume.
@@ -23,7 +26,7 @@ pub struct CollectedRuns {
 }
 
 /// What one study's seeds have produced so far.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug)]
 pub struct StudyRuns {
     pub name: String,
     pub fingerprint: String,
@@ -33,8 +36,8 @@ pub struct StudyRuns {
     pub stale_seed: Option<u64>,
     /// Per experiment and measure, each seed's value: a column in the order of `seeds`, NaN
     /// where the seed has no value (a value read or made is finite). Eight bytes a seed and
-    /// measure, the least a study can keep of what its paired tests and bootstraps resample.
-    measures: BTreeMap<String, BTreeMap<String, Vec<f64>>>,
+    /// measure, what its paired tests and bootstraps resample: on disk beyond a block.
+    measures: MeasureStore,
     curves: CurveSums,
 }
 
@@ -159,16 +162,11 @@ fn add_curves(into: &mut CurveSums, from: &CurveSums) {
 }
 
 impl CollectedRuns {
-    pub fn new(studies: &[Study]) -> CollectedRuns {
+    /// Runs of `studies` yet to come, whose measures beyond a block are kept in a scratch file
+    /// made in `scratch` (an existing directory: the output directory of the run).
+    pub fn new(studies: &[Study], scratch: &Path) -> CollectedRuns {
         CollectedRuns {
-            studies: studies
-                .iter()
-                .map(|study| StudyRuns {
-                    name: study.name.clone(),
-                    fingerprint: study.fingerprint.clone(),
-                    ..StudyRuns::default()
-                })
-                .collect(),
+            studies: studies.iter().map(|study| StudyRuns::new(&study.name, &study.fingerprint, scratch)).collect(),
             finished: HashSet::new(),
         }
     }
@@ -181,8 +179,7 @@ impl CollectedRuns {
         for seed in &batch.seeds {
             self.finished.insert((index, *seed));
         }
-        self.studies[index].add(batch);
-        Ok(())
+        self.studies[index].add(batch)
     }
 
     /// Whether the seed of the study at `study` (its index) has been folded.
@@ -206,55 +203,45 @@ impl CollectedRuns {
 }
 
 impl StudyRuns {
-    fn add(&mut self, batch: &SeedBatch) {
+    /// No runs yet of the study `name` with `fingerprint`; a scratch file, if needed, in `scratch`.
+    pub fn new(name: &str, fingerprint: &str, scratch: &Path) -> StudyRuns {
+        StudyRuns {
+            name: name.to_string(),
+            fingerprint: fingerprint.to_string(),
+            seeds: Vec::new(),
+            stale_seed: None,
+            measures: MeasureStore::new(scratch),
+            curves: CurveSums::new(),
+        }
+    }
+
+    fn add(&mut self, batch: &SeedBatch) -> Result<(), String> {
         if batch.fingerprint != self.fingerprint {
             if let Some(seed) = batch.seeds.first() {
                 self.stale_seed.get_or_insert(*seed);
             }
         }
-        let before = self.seeds.len();
+        self.measures.add(batch.seeds.len(), &batch.measures)?;
         self.seeds.extend(&batch.seeds);
-        for (experiment, columns) in &batch.measures {
-            let into = self.measures.entry(experiment.clone()).or_default();
-            for (name, values) in columns {
-                let column = into.entry(name.clone()).or_default();
-                // Grown by a quarter at a time, not doubled: a study's columns are most of what
-                // it holds (8 bytes a seed and measure), and doubling could hold them twice.
-                let wanted = self.seeds.len();
-                if column.capacity() < wanted {
-                    column.reserve_exact((wanted - column.len()).max(column.capacity() / 4));
-                }
-                // A measure first seen now is undefined for the seeds before.
-                column.resize(before, f64::NAN);
-                column.extend(values.iter().map(|value| value.filter(|value| value.is_finite()).unwrap_or(f64::NAN)));
-            }
-        }
-        // A measure this batch lacks is undefined for its seeds.
-        for column in self.measures.values_mut().flat_map(BTreeMap::values_mut) {
-            column.resize(self.seeds.len(), f64::NAN);
-        }
         add_curves(&mut self.curves, &batch.curves);
+        Ok(())
     }
 
     /// The names of the measures of one experiment, in order.
     pub fn measure_names(&self, experiment: &str) -> Vec<String> {
-        self.measures.get(experiment).map(|measures| measures.keys().cloned().collect()).unwrap_or_default()
+        self.measures.measure_names(experiment)
     }
 
     /// One measure of one experiment, by seed (seeds where it is undefined are absent).
-    pub fn values_by_seed(&self, experiment: &str, measure: &str) -> BTreeMap<u64, f64> {
-        self.measures
-            .get(experiment)
-            .and_then(|measures| measures.get(measure))
-            .map(|values| {
-                self.seeds
-                    .iter()
-                    .zip(values)
-                    .filter(|(_, value)| !value.is_nan())
-                    .map(|(seed, value)| (*seed, *value))
-                    .collect()
-            })
-            .unwrap_or_default()
+    pub fn values_by_seed(&self, experiment: &str, measure: &str) -> Result<BTreeMap<u64, f64>, String> {
+        let values = self.measures.column(experiment, measure)?.unwrap_or_default();
+        Ok(self
+            .seeds
+            .iter()
+            .zip(values)
+            .filter(|(_, value)| !value.is_nan())
+            .map(|(seed, value)| (*seed, value))
+            .collect())
     }
 
     /// A behavior's learning curve in one experiment: the mean and interval over seeds at each
@@ -293,9 +280,9 @@ mod tests {
     }
 
     fn study_runs(order: &[u64], curves: &dyn Fn(u64) -> Vec<Option<f64>>) -> StudyRuns {
-        let mut runs = StudyRuns { name: "s".into(), fingerprint: "f".into(), ..StudyRuns::default() };
+        let mut runs = StudyRuns::new("s", "f", &std::env::temp_dir());
         for seed in order {
-            runs.add(&SeedBatch::of(seed_runs(*seed, curves(*seed))));
+            runs.add(&SeedBatch::of(seed_runs(*seed, curves(*seed)))).unwrap();
         }
         runs
     }
@@ -321,7 +308,7 @@ mod tests {
     fn batches_give_the_curves_and_measures_of_seeds_folded_one_by_one() {
         let curve = |seed: u64| (0..30).map(|point| Some(1.0 / (seed as f64 + point as f64 + 0.3))).collect();
         let one_by_one = study_runs(&(1..=20).collect::<Vec<_>>(), &curve);
-        let mut batched = StudyRuns { name: "s".into(), fingerprint: "f".into(), ..StudyRuns::default() };
+        let mut batched = StudyRuns::new("s", "f", &std::env::temp_dir());
         for first in [1u64, 8, 15] {
             let mut batch = SeedBatch::of(seed_runs(first, curve(first)));
             for seed in first + 1..(first + 7).min(21) {
@@ -329,7 +316,7 @@ mod tests {
             }
             // Through the journal's text and back.
             let batch: SeedBatch = serde_json::from_str(&serde_json::to_string(&batch).unwrap()).unwrap();
-            batched.add(&batch);
+            batched.add(&batch).unwrap();
         }
         assert_eq!(batched.curve("e", "finder"), one_by_one.curve("e", "finder"));
         assert_eq!(batched.values_by_seed("e", "measures.moves"), one_by_one.values_by_seed("e", "measures.moves"));
@@ -345,6 +332,9 @@ mod tests {
         assert_eq!(estimates[0].unwrap().n, 2);
         assert!(estimates[1].is_none());
         assert_eq!(estimates[2].unwrap().n, 1);
-        assert_eq!(runs.values_by_seed("e", "measures.moves").into_iter().collect::<Vec<_>>(), [(1, 1.0), (2, 2.0)]);
+        assert_eq!(
+            runs.values_by_seed("e", "measures.moves").unwrap().into_iter().collect::<Vec<_>>(),
+            [(1, 1.0), (2, 2.0)]
+        );
     }
 }

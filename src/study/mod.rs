@@ -2,6 +2,7 @@
 //! confidence intervals beside the published figures, and drawn.
 //!
 //! [`file`] reads and checks a study before anything runs; [`execute`] runs its seeds;
+//! [`collect`] folds them as they finish, their measures into a [`measure_store`];
 //! [`stats`] computes intervals and verdicts; [`summary`] aggregates runs into the report
 //! data; [`write`] turns that into Markdown, JSON, CSV; [`plots`] draws it.
 
@@ -9,6 +10,7 @@ pub mod collect;
 pub mod exact_sum;
 pub mod execute;
 pub mod file;
+pub(crate) mod measure_store;
 pub mod plots;
 pub mod readings;
 pub mod robustness;

@@ -100,7 +100,7 @@ pub fn summarise_all(
 /// own, so the order in which they are computed changes no bit.
 /// With `holm`, the study's comparisons are one family under Holm's correction.
 pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: bool) -> Result<StudySummary, String> {
-    let empty = StudyRuns::default();
+    let empty = StudyRuns::new(&study.name, &study.fingerprint, &std::env::temp_dir());
     let runs = collected.study(&study.name).unwrap_or(&empty);
     if let Some(stale) = runs.stale_seed {
         return Err(format!(
@@ -127,8 +127,10 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
         .par_iter()
         .map(|experiment| {
             let names = runs.measure_names(&experiment.id);
-            let values: Vec<Vec<f64>> =
-                names.iter().map(|name| runs.values_by_seed(&experiment.id, name).into_values().collect()).collect();
+            let values: Vec<Vec<f64>> = names
+                .iter()
+                .map(|name| Ok(runs.values_by_seed(&experiment.id, name)?.into_values().collect()))
+                .collect::<Result<_, String>>()?;
             let (bounded, unbounded): (Vec<usize>, Vec<usize>) =
                 (0..names.len()).partition(|index| range_of(&names[*index]).is_bounded());
             let columns: Vec<&[f64]> = bounded.iter().map(|index| values[*index].as_slice()).collect();
@@ -137,9 +139,9 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
             for index in unbounded {
                 measures.insert(names[index].clone(), estimate(&values[index]));
             }
-            measures
+            Ok(measures)
         })
-        .collect();
+        .collect::<Result<_, String>>()?;
     let mut experiments = BTreeMap::new();
     for (experiment, measures) in study.experiments.iter().zip(measures_of) {
         let mut curves = BTreeMap::new();
@@ -169,33 +171,33 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
                 .get(&figure.experiment)
                 .and_then(|summary: &ExperimentSummary| summary.measures.get(&figure.measure))
                 .copied();
-            let values: Vec<f64> = runs.values_by_seed(&figure.experiment, &figure.measure).into_values().collect();
+            let values: Vec<f64> = runs.values_by_seed(&figure.experiment, &figure.measure)?.into_values().collect();
             let prediction95 = prediction_interval(&values).map(|[low, high]| clamp_to(&figure.measure, low, high));
-            FigureResult {
+            Ok(FigureResult {
                 figure: figure.clone(),
                 published_within_prediction: prediction95
                     .filter(|_| figure.reproducible)
                     .map(|[low, high]| low <= figure.published && figure.published <= high),
                 prediction95,
                 ours,
-            }
+            })
         })
-        .collect();
+        .collect::<Result<_, String>>()?;
     let mut comparisons: Vec<ComparisonResult> = study
         .comparisons
         .par_iter()
         .map(|comparison| {
-            let compared = |experiment: &str| {
-                let values = runs.values_by_seed(experiment, &comparison.measure);
-                match &comparison.relative_to {
+            let compared = |experiment: &str| -> Result<BTreeMap<u64, f64>, String> {
+                let values = runs.values_by_seed(experiment, &comparison.measure)?;
+                Ok(match &comparison.relative_to {
                     None => values,
                     Some(relative) => {
-                        let base = runs.values_by_seed(experiment, relative);
+                        let base = runs.values_by_seed(experiment, relative)?;
                         values.into_iter().filter_map(|(seed, x)| base.get(&seed).map(|y| (seed, x - y))).collect()
                     }
-                }
+                })
             };
-            let (a, b) = (compared(&comparison.a), compared(&comparison.b));
+            let (a, b) = (compared(&comparison.a)?, compared(&comparison.b)?);
             // Pair by seed: seed i gave both arms the same starts.
             let paired: Vec<(u64, f64, f64)> =
                 a.iter().filter_map(|(seed, x)| b.get(seed).map(|y| (*seed, *x, *y))).collect();
@@ -214,7 +216,7 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
                 });
                 summarised.copied().unwrap_or_else(|| estimate_in(&values.values().copied().collect::<Vec<_>>(), range))
             };
-            ComparisonResult {
+            Ok(ComparisonResult {
                 comparison: comparison.clone(),
                 a_estimate: arm_estimate(&comparison.a, &a),
                 b_estimate: arm_estimate(&comparison.b, &b),
@@ -223,9 +225,9 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
                 seeds,
                 a_values: xs,
                 b_values: ys,
-            }
+            })
         })
-        .collect();
+        .collect::<Result<_, String>>()?;
     if holm {
         let mut family: Vec<&mut Paired> = comparisons.iter_mut().map(|result| &mut result.paired).collect();
         Paired::correct_family(&mut family);

@@ -256,17 +256,177 @@ pub fn write_comparisons_csv(summaries: &[StudySummary], out: &mut dyn std::io::
 }
 
 /// The results document: every study's summary, keyed by study name, written as it is made.
+/// `results.json`, written as it is made: every object's keys in sorted order (as a
+/// `serde_json::Value` orders them, which is how the file was made before), the small parts
+/// made into a `Value` one study and one comparison at a time, and each comparison's per-seed
+/// values streamed from the summary rather than copied into a `Value` first (4 times their size:
+/// 19 MB of the 28 MB the 10,000-seed M97 summary peaked at).
 pub fn write_json(
     summaries: &[StudySummary],
     robustness: Option<&Robustness>,
     out: &mut dyn std::io::Write,
 ) -> std::io::Result<()> {
-    let document: std::collections::BTreeMap<&str, &StudySummary> =
-        summaries.iter().map(|summary| (summary.name.as_str(), summary)).collect();
-    let mut results = serde_json::json!({ "format": "subsume-results", "version": 1, "studies": document });
+    let mut studies: Vec<(String, Json)> = summaries
+        .iter()
+        .map(|summary| Ok((summary.name.clone(), study_json(summary)?)))
+        .collect::<serde_json::Result<_>>()?;
+    // As a `Value`'s object: sorted by key, the last of two alike kept.
+    studies.reverse();
+    studies.sort_by(|first, second| first.0.cmp(&second.0));
+    studies.dedup_by(|later, earlier| later.0 == earlier.0);
+    let mut results = vec![("format".to_string(), Json::Value("subsume-results".into()))];
     if let Some(table) = robustness {
-        results["robustness"] = serde_json::to_value(table)?;
+        results.push(("robustness".into(), Json::Value(serde_json::to_value(table)?)));
     }
-    serde_json::to_writer_pretty(&mut *out, &results)?;
+    results.push(("studies".into(), Json::Object(studies)));
+    results.push(("version".into(), Json::Value(1.into())));
+    serde_json::to_writer_pretty(&mut *out, &Json::Object(results))?;
     out.write_all(b"\n")
+}
+
+/// A JSON document made of small `Value`s and large sequences borrowed from a summary.
+enum Json<'a> {
+    Value(serde_json::Value),
+    /// Keys in the order written (sorted).
+    Object(Vec<(String, Json<'a>)>),
+    Sequence(Vec<Json<'a>>),
+    Numbers(&'a [f64]),
+    Seeds(&'a [u64]),
+}
+
+impl serde::Serialize for Json<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        match self {
+            Json::Value(value) => value.serialize(serializer),
+            Json::Object(entries) => {
+                let mut map = serializer.serialize_map(Some(entries.len()))?;
+                for (key, value) in entries {
+                    map.serialize_entry(key, value)?;
+                }
+                map.end()
+            }
+            Json::Sequence(items) => serializer.collect_seq(items),
+            // Written as a `Value` writes them (a number that is not finite as `null`).
+            Json::Numbers(numbers) => serializer.collect_seq(numbers.iter()),
+            Json::Seeds(seeds) => serializer.collect_seq(seeds.iter()),
+        }
+    }
+}
+
+/// A `Value`'s object entries as `Json`, with some of them replaced.
+fn object_with<'a>(value: serde_json::Value, replace: &mut dyn FnMut(&str) -> Option<Json<'a>>) -> Json<'a> {
+    match value {
+        serde_json::Value::Object(map) => Json::Object(
+            map.into_iter()
+                .map(|(key, value)| {
+                    let json = replace(&key).unwrap_or(Json::Value(value));
+                    (key, json)
+                })
+                .collect(),
+        ),
+        other => Json::Value(other),
+    }
+}
+
+fn study_json(summary: &StudySummary) -> serde_json::Result<Json<'_>> {
+    let light = StudySummary { comparisons: Vec::new(), ..summary.clone() };
+    let mut comparisons =
+        Some(summary.comparisons.iter().map(comparison_json).collect::<serde_json::Result<Vec<_>>>()?);
+    Ok(object_with(serde_json::to_value(&light)?, &mut |key| {
+        (key == "comparisons").then(|| Json::Sequence(comparisons.take().unwrap_or_default()))
+    }))
+}
+
+fn comparison_json(result: &ComparisonResult) -> serde_json::Result<Json<'_>> {
+    let light = ComparisonResult { seeds: Vec::new(), a_values: Vec::new(), b_values: Vec::new(), ..result.clone() };
+    Ok(object_with(serde_json::to_value(&light)?, &mut |key| match key {
+        "seeds" => Some(Json::Seeds(&result.seeds)),
+        "a_values" => Some(Json::Numbers(&result.a_values)),
+        "b_values" => Some(Json::Numbers(&result.b_values)),
+        _ => None,
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::file::{Comparison, Expectation};
+    use crate::study::stats::{compare, estimate, Judgement};
+    use crate::study::summary::ExperimentSummary;
+    use subsume_runtime::run::measure_info::Direction;
+
+    fn summary(name: &str, a: &[f64], b: &[f64]) -> StudySummary {
+        let paired = compare(a, b, Judgement { direction: Direction::HigherIsBetter, margin: None, min_pairs: 3 });
+        let comparison = ComparisonResult {
+            comparison: Comparison {
+                claim: "c".into(),
+                source: "s".into(),
+                measure: "measures.distance_ft".into(),
+                relative_to: None,
+                a: "a".into(),
+                b: "b".into(),
+                expect: Expectation::ABetter,
+                margin: Some(0.5),
+            },
+            a_estimate: estimate(a),
+            b_estimate: estimate(b),
+            holds: true,
+            paired,
+            seeds: (1..=a.len() as u64).collect(),
+            a_values: a.to_vec(),
+            b_values: b.to_vec(),
+        };
+        let experiment = ExperimentSummary {
+            label: "A".into(),
+            architecture: "obelix3".into(),
+            world: "original".into(),
+            trials: 2,
+            steps: 100,
+            tables_from: None,
+            measures: [("measures.distance_ft".to_string(), estimate(a))].into_iter().collect(),
+            curves: [("push".to_string(), vec![Some(estimate(b)), None])].into_iter().collect(),
+        };
+        StudySummary {
+            name: name.into(),
+            title: "t".into(),
+            description: "d".into(),
+            fingerprint: "f".into(),
+            seeds: a.len(),
+            min_seeds: 3,
+            experiment_order: vec!["a".into(), "b".into()],
+            experiments: [("a".to_string(), experiment)].into_iter().collect(),
+            figures: Vec::new(),
+            comparisons: vec![comparison.clone(), comparison],
+        }
+    }
+
+    /// The file streamed is the bytes of the whole document made into one `Value` and written,
+    /// as it was made before: keys sorted at every level, studies by name, odd numbers alike.
+    #[test]
+    fn results_json_is_the_bytes_of_its_value() {
+        let summaries = [
+            summary("zeta", &[1.5, 2.25, -0.0, 1e300, 3.0], &[1.0, 2.0, 0.5, 7.0, 3.0]),
+            summary("alpha", &[4.0, f64::NAN, 5e-324], &[1.0, 2.0, 3.0]),
+            summary("mu", &[4.0, 1.0, 2.0], &[1.0, f64::INFINITY, 3.0]),
+        ];
+        let streamed = |robustness: Option<&Robustness>| {
+            let mut bytes = Vec::new();
+            write_json(&summaries, robustness, &mut bytes).unwrap();
+            String::from_utf8(bytes).unwrap()
+        };
+        let as_value = |robustness: Option<&Robustness>| {
+            let document: std::collections::BTreeMap<&str, &StudySummary> =
+                summaries.iter().map(|summary| (summary.name.as_str(), summary)).collect();
+            let mut results = serde_json::json!({ "format": "subsume-results", "version": 1, "studies": document });
+            if let Some(table) = robustness {
+                results["robustness"] = serde_json::to_value(table).unwrap();
+            }
+            serde_json::to_string_pretty(&results).unwrap() + "\n"
+        };
+        assert_eq!(streamed(None), as_value(None));
+        let table = Robustness { readings: Vec::new(), rows: Vec::new() };
+        assert_eq!(streamed(Some(&table)), as_value(Some(&table)));
+        assert!(streamed(None).find("\"alpha\"") < streamed(None).find("\"zeta\""));
+    }
 }
