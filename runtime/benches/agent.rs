@@ -1,10 +1,12 @@
 //! Whole agent steps per second (sense, arbitrate, choose, act, reward, learn, measure) for the
-//! 3- and 6-behavior robots on each world, dense and sparse tables, each as a ratio to the
-//! floor kernel run in this same process; and a count of heap allocations per step.
+//! 3- and 6-behavior robots on each world, dense and sparse tables, and in one room with 3 and
+//! with 100 boxes, each as a ratio to the floor kernel run in this same process; and a count of
+//! heap allocations per step.
 //!
 //!     cargo bench -p subsume-runtime --bench agent
 
 mod floor_kernel;
+mod rooms;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -40,16 +42,20 @@ const STEPS: u32 = 1_000_000;
 
 /// The experiment of one shipped architecture on one shipped world, one trial of `steps` moves.
 fn experiment(name: &str, world: &str, table: &str, steps: u32) -> Experiment {
-    let root = env!("CARGO_MANIFEST_DIR");
-    let path = format!("{root}/../architectures/{name}.arch");
+    let world_path = format!("{}/../worlds/{world}.toml", env!("CARGO_MANIFEST_DIR"));
+    let world_text = std::fs::read_to_string(&world_path).unwrap();
+    experiment_in(name, &world_path, &world_text, table, steps)
+}
+
+/// The experiment of one shipped architecture on the world of `world_text`.
+fn experiment_in(name: &str, world_path: &str, world_text: &str, table: &str, steps: u32) -> Experiment {
+    let path = format!("{}/../architectures/{name}.arch", env!("CARGO_MANIFEST_DIR"));
     let source = SourceFile::new(&path, std::fs::read_to_string(&path).unwrap());
     let compiled = subsume_dsl::compile(&source, &ProfileLibrary::default());
-    let world_path = format!("{root}/../worlds/{world}.toml");
-    let world_text = std::fs::read_to_string(&world_path).unwrap();
     Experiment::new(ExperimentSetup {
         plan: compiled.plan.unwrap(),
         profile: compiled.profile.unwrap(),
-        world: NamedText { origin: &world_path, text: &world_text },
+        world: NamedText { origin: world_path, text: world_text },
         overrides: &[format!("learner.table={table}")],
         tables: None,
         trials: 1,
@@ -99,6 +105,33 @@ fn main() {
                 );
             }
         }
+    }
+    // A room of boxes as the simulator bench makes it, with 3 and with 100 boxes: the whole
+    // step's cost of the boxes, learner and all (the simulator bench has the sensing and moving
+    // alone).
+    let mut by_boxes = Vec::new();
+    for name in ["obelix3", "obelix6"] {
+        for boxes in [3, 100] {
+            let text = rooms::room_of_boxes(boxes, 1.0);
+            let world = format!("boxes-{boxes}");
+            let (half, full) = (
+                experiment_in(name, &world, &text, "dense", STEPS / 2),
+                experiment_in(name, &world, &text, "dense", STEPS),
+            );
+            let (kernel, rate, ratio, allocations) = median_round(&half, &full, ROUNDS);
+            println!(
+                "{:<10} {:<10} {:<7} {:>12.0} {:>12.0} {:>6.2}x {:>12.4}",
+                name, world, "dense", rate, kernel, ratio, allocations
+            );
+            by_boxes.push(ratio);
+        }
+    }
+    if let [three_3, three_100, six_3, six_100] = by_boxes[..] {
+        println!(
+            "a whole step with 100 boxes in the room costs {:.2}x one with 3 (obelix3), {:.2}x (obelix6)",
+            three_3 / three_100,
+            six_3 / six_100
+        );
     }
     // [MC91]'s clustering learner, on fewer moves: it is far slower per step than a table.
     let steps = STEPS / 10;

@@ -7,6 +7,7 @@
 //!     cargo bench -p subsume-runtime --bench simulator
 
 mod floor_kernel;
+mod rooms;
 
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -46,29 +47,6 @@ fn generated_map(obstacles: usize) -> String {
     text
 }
 
-/// The sparse map's floor (40 x 30 ft) with `boxes` boxes on a grid of places 36 in apart and
-/// nothing else, so that two rows differ only in the number of boxes; `scale` times as wide and
-/// as tall, with as many more places (a larger room at the same density of places).
-fn room_of_boxes(boxes: usize, scale: f32) -> String {
-    let (width, height) = (480.0 * scale, 360.0 * scale);
-    let (middle_x, middle_y) = (width / 2.0, height / 2.0);
-    // The coverage grid is limited to a million cells; the largest room needs larger ones.
-    let coverage_cell = (width / 990.0).max(3.0);
-    let mut text = format!(
-        "name = \"boxes-{boxes}\"\nunits = \"in\"\ncoverage_cell = {coverage_cell}\nbox_size = 12.0\n[arena]\n\
-         width = {width}\nheight = {height}\n[start]\nposition = [{middle_x}, {middle_y}]\nheading = \"random\"\n"
-    );
-    // Twelve columns by ten rows of places a scale, the middle one kept for the robot.
-    let (columns, rows) = ((12.0 * scale).round() as usize, (10.0 * scale).round() as usize);
-    let places = (0..columns * rows)
-        .map(|index| (42.0 + (index % columns) as f32 * 36.0, 18.0 + (index / columns) as f32 * 36.0));
-    let free = |(x, y): &(f32, f32)| (x - middle_x).abs() > 30.0 || (y - middle_y).abs() > 30.0;
-    for (x, y) in places.filter(free).take(boxes) {
-        text.push_str(&format!("[[boxes]]\ncenter = [{x}, {y}]\n"));
-    }
-    text
-}
-
 /// Sense-and-act steps per second: a cheap seeded policy (forward 60% of the time), the step.
 fn simulator_rate(world: &World, body: &RobotBody, steps: usize) -> f64 {
     let mut rng = Pcg64Mcg::seed_from_u64(7);
@@ -93,11 +71,11 @@ fn main() {
         worlds.push(World::from_toml("generated", &generated_map(obstacles), &body).unwrap());
     }
     for boxes in [3, 30, 100] {
-        worlds.push(World::from_toml("boxes", &room_of_boxes(boxes, 1.0), &body).unwrap());
+        worlds.push(World::from_toml("boxes", &rooms::room_of_boxes(boxes, 1.0), &body).unwrap());
     }
     for boxes in [1_000, 10_000] {
         let scale = (boxes as f32 / 100.0).sqrt();
-        worlds.push(World::from_toml("boxes", &room_of_boxes(boxes, scale), &body).unwrap());
+        worlds.push(World::from_toml("boxes", &rooms::room_of_boxes(boxes, scale), &body).unwrap());
     }
     println!("{:<20} {:>10} {:>10} {:>8}", "world", "steps/s", "kernel/s", "ratio");
     let mut original_rate = 0.0;
