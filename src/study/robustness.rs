@@ -164,32 +164,8 @@ impl Robustness {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::study::file::{Comparison, Expectation};
-    use crate::study::stats::{compare, Judgement};
-    use subsume_runtime::run::measure_info::Direction;
-
-    fn result(expect: Expectation, a: &[f64], b: &[f64]) -> ComparisonResult {
-        let paired = compare(a, b, Judgement { direction: Direction::HigherIsBetter, margin: None, min_pairs: 3 });
-        ComparisonResult {
-            comparison: Comparison {
-                claim: "c".into(),
-                source: "s".into(),
-                measure: "measures.distance_ft".into(),
-                relative_to: None,
-                a: "a".into(),
-                b: "b".into(),
-                expect,
-                margin: None,
-            },
-            a_estimate: paired.difference,
-            b_estimate: paired.difference,
-            holds: expect.holds(paired.verdict),
-            paired,
-            seeds: vec![1, 2, 3, 4],
-            a_values: a.to_vec(),
-            b_values: b.to_vec(),
-        }
-    }
+    use crate::study::file::Expectation;
+    use crate::study::summary::comparison_for_tests as result;
 
     #[test]
     fn outcomes_follow_the_claim() {

@@ -248,3 +248,31 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
         comparisons,
     })
 }
+
+/// A comparison of `a` against `b` (seeds 1, 2, ...) where higher is better, for the tests of
+/// what reads comparisons.
+#[cfg(test)]
+pub(crate) fn comparison_for_tests(expect: crate::study::file::Expectation, a: &[f64], b: &[f64]) -> ComparisonResult {
+    use crate::study::stats::Judgement;
+    use subsume_runtime::run::measure_info::Direction;
+    let paired = compare(a, b, Judgement { direction: Direction::HigherIsBetter, margin: None, min_pairs: 3 });
+    ComparisonResult {
+        comparison: Comparison {
+            claim: "c".into(),
+            source: "s".into(),
+            measure: "measures.distance_ft".into(),
+            relative_to: None,
+            a: "a".into(),
+            b: "b".into(),
+            expect,
+            margin: None,
+        },
+        a_estimate: estimate(a),
+        b_estimate: estimate(b),
+        holds: expect.holds(paired.verdict),
+        paired,
+        seeds: (1..=a.len() as u64).collect(),
+        a_values: a.to_vec(),
+        b_values: b.to_vec(),
+    }
+}

@@ -351,32 +351,12 @@ fn comparison_json(result: &ComparisonResult) -> serde_json::Result<Json<'_>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::study::file::{Comparison, Expectation};
-    use crate::study::stats::{compare, estimate, Judgement};
-    use crate::study::summary::ExperimentSummary;
-    use subsume_runtime::run::measure_info::Direction;
+    use crate::study::file::Expectation;
+    use crate::study::stats::estimate;
+    use crate::study::summary::{comparison_for_tests, ExperimentSummary};
 
     fn summary(name: &str, a: &[f64], b: &[f64]) -> StudySummary {
-        let paired = compare(a, b, Judgement { direction: Direction::HigherIsBetter, margin: None, min_pairs: 3 });
-        let comparison = ComparisonResult {
-            comparison: Comparison {
-                claim: "c".into(),
-                source: "s".into(),
-                measure: "measures.distance_ft".into(),
-                relative_to: None,
-                a: "a".into(),
-                b: "b".into(),
-                expect: Expectation::ABetter,
-                margin: Some(0.5),
-            },
-            a_estimate: estimate(a),
-            b_estimate: estimate(b),
-            holds: true,
-            paired,
-            seeds: (1..=a.len() as u64).collect(),
-            a_values: a.to_vec(),
-            b_values: b.to_vec(),
-        };
+        let comparison = comparison_for_tests(Expectation::ABetter, a, b);
         let experiment = ExperimentSummary {
             label: "A".into(),
             architecture: "obelix3".into(),
