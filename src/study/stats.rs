@@ -128,15 +128,33 @@ pub fn bounded_estimates(columns: &[&[f64]]) -> Vec<Estimate> {
     estimates.into_iter().map(|estimate| estimate.expect("every column has a length")).collect()
 }
 
+/// Columns a bootstrap sums side by side: a block of eight values, one cache line, whose sums
+/// the compiler keeps in registers.
+const BLOCK_COLUMNS: usize = 8;
+
+/// Eight columns' values of one seed, aligned to a cache line.
+#[derive(Clone, Copy)]
+#[repr(align(64))]
+struct SeedBlock([f64; BLOCK_COLUMNS]);
+
 /// The sorted means of [`BOOTSTRAP_RESAMPLES`] resamples of each column (all of one length,
 /// at least one value), from the fixed resampling seed.
+///
+/// Each resample's draws are made first, in the order one column's bootstrap makes them; then
+/// the columns are summed eight at a time over those draws, each column's values added in
+/// draw order (so the same bits as a column bootstrapped alone). Summing a block at a time
+/// keeps its sums in registers and reads the block's values of every seed from one array of
+/// a cache line a seed (640 KB at 10,000 seeds), where summing every column at each draw read
+/// and wrote the sums in memory and read a row of the whole table at random.
 fn bootstrap_means(columns: &[&[f64]]) -> Vec<Vec<f64>> {
     let (n, width) = (columns[0].len(), columns.len());
-    // Seed-major, so that a draw reads one run of `width` values.
-    let mut rows = vec![0.0f64; n * width];
+    let blocks = width.div_ceil(BLOCK_COLUMNS);
+    // Block-major, then seed: block b of seed s at `b * n + s`; columns past the last are 0.
+    let mut table = vec![SeedBlock([0.0; BLOCK_COLUMNS]); blocks * n];
     for (column, values) in columns.iter().enumerate() {
+        let (block, lane) = (column / BLOCK_COLUMNS, column % BLOCK_COLUMNS);
         for (seed, value) in values.iter().enumerate() {
-            rows[seed * width + column] = *value;
+            table[block * n + seed].0[lane] = *value;
         }
     }
     // `Sum for f64` folds from its value for no items; starting there keeps every bit, even the
@@ -144,26 +162,39 @@ fn bootstrap_means(columns: &[&[f64]]) -> Vec<Vec<f64>> {
     let start: f64 = std::iter::empty::<f64>().sum();
     let mut rng = Pcg64Mcg::seed_from_u64(RESAMPLING_SEED);
     let mut means = vec![Vec::with_capacity(BOOTSTRAP_RESAMPLES); width];
-    let mut sums = vec![start; width];
+    let mut drawn = vec![0usize; n];
     for _ in 0..BOOTSTRAP_RESAMPLES {
-        sums.fill(start);
-        for _ in 0..n {
-            let drawn = rng.random_range(0..n);
-            let row = &rows[drawn * width..(drawn + 1) * width];
-            // Indexed over one length, so that the compiler adds two measures per instruction.
-            let sums = &mut sums[..width];
-            for column in 0..width {
-                sums[column] += row[column];
-            }
+        for seed in &mut drawn {
+            *seed = rng.random_range(0..n);
         }
-        for (column, sum) in sums.iter().enumerate() {
-            means[column].push(sum / n as f64);
+        for block in 0..blocks {
+            let seeds = &table[block * n..(block + 1) * n];
+            let sums = block_sums(seeds, &drawn, start);
+            let first = block * BLOCK_COLUMNS;
+            for (lane, sum) in sums.iter().enumerate().take(width - first) {
+                means[first + lane].push(sum / n as f64);
+            }
         }
     }
     for column in &mut means {
         column.sort_by(f64::total_cmp);
     }
     means
+}
+
+/// The sums of one block's values over the seeds `drawn`, in draw order, each from `start`.
+/// A function of its own, so that its eight sums stay in registers: inside the bootstrap's
+/// loops the compiler kept them in memory, which made every draw wait on the last one's store.
+#[inline(never)]
+fn block_sums(seeds: &[SeedBlock], drawn: &[usize], start: f64) -> [f64; BLOCK_COLUMNS] {
+    let mut sums = [start; BLOCK_COLUMNS];
+    for seed in drawn {
+        let values = &seeds[*seed].0;
+        for lane in 0..BLOCK_COLUMNS {
+            sums[lane] += values[lane];
+        }
+    }
+    sums
 }
 
 /// The percentile interval at `level` of sorted bootstrap means.
@@ -278,6 +309,10 @@ const RANDOM_FLIPS: usize = 20_000;
 /// Up to this many pairs, every sign pattern is enumerated.
 const EXACT_FLIPS_UP_TO: usize = 16;
 
+/// Flip patterns the randomisation test sums side by side (a divisor of [`RANDOM_FLIPS`]).
+const FLIP_STREAMS: usize = 4;
+const _: () = assert!(RANDOM_FLIPS.is_multiple_of(FLIP_STREAMS));
+
 /// Two-sided sign-flip randomisation p-value of the paired differences' mean: under no
 /// effect each difference is as likely negative as positive. Exact for up to 16 pairs, else
 /// from seeded random flips (with the observed pattern counted, so it is never 0).
@@ -301,14 +336,35 @@ pub fn sign_flip_p_value(differences: &[f64]) -> f64 {
             .count();
         return extreme as f64 / f64::from(patterns);
     }
-    let mut rng = Pcg64Mcg::seed_from_u64(RESAMPLING_SEED);
     // A flip is the sign bit's, which is what negation does to every number: the same bits as
     // `-d`, without a branch on a coin toss (mispredicted half the time, 20,000 flips of every
     // seed per comparison).
     let flipped = |d: f64, flip: bool| f64::from_bits(d.to_bits() ^ (u64::from(flip) << 63));
-    let extreme = (0..RANDOM_FLIPS)
-        .filter(|_| at_least(differences.iter().map(|d| flipped(*d, rng.random::<bool>())).sum()))
-        .count();
+    // Flip pattern k takes the k-th n coins of one seeded stream. `FLIP_STREAMS` patterns are
+    // summed side by side, each from its own copy of the stream advanced to its first coin
+    // (then past the patterns of the others), so that the generator's steps and the sums of
+    // several patterns overlap instead of waiting on each other: the same coins, in the same
+    // order within each sum, as one stream drawn pattern after pattern.
+    let stream = Pcg64Mcg::seed_from_u64(RESAMPLING_SEED);
+    let mut streams: [Pcg64Mcg; FLIP_STREAMS] = std::array::from_fn(|index| {
+        let mut copy = stream.clone();
+        copy.advance((index * n) as u128);
+        copy
+    });
+    let start: f64 = std::iter::empty::<f64>().sum();
+    let mut extreme = 0;
+    for _ in 0..RANDOM_FLIPS / FLIP_STREAMS {
+        let mut sums = [start; FLIP_STREAMS];
+        for d in differences {
+            for (sum, stream) in sums.iter_mut().zip(&mut streams) {
+                *sum += flipped(*d, stream.random::<bool>());
+            }
+        }
+        extreme += sums.iter().filter(|sum| at_least(**sum)).count();
+        for stream in &mut streams {
+            stream.advance(((FLIP_STREAMS - 1) * n) as u128);
+        }
+    }
     (extreme + 1) as f64 / (RANDOM_FLIPS + 1) as f64
 }
 
@@ -511,9 +567,9 @@ mod tests {
             (extreme + 1) as f64 / (RANDOM_FLIPS + 1) as f64
         };
         let mut rng = Pcg64Mcg::seed_from_u64(5);
-        for shift in [0.0, 0.1, 0.4] {
+        for (shift, pairs) in [(0.0, 40), (0.1, 40), (0.4, 40), (0.05, 17), (0.02, 101)] {
             let differences: Vec<f64> =
-                (0..40).map(|index| if index % 7 == 0 { -0.0 } else { rng.random::<f64>() - 0.5 + shift }).collect();
+                (0..pairs).map(|index| if index % 7 == 0 { -0.0 } else { rng.random::<f64>() - 0.5 + shift }).collect();
             assert_eq!(sign_flip_p_value(&differences).to_bits(), reference(&differences).to_bits());
         }
     }
@@ -545,7 +601,8 @@ mod tests {
     fn bootstraps_sharing_their_draws_give_each_measure_its_own_interval_bit_for_bit() {
         let mut rng = Pcg64Mcg::seed_from_u64(7);
         // Columns of several lengths, interleaved, with ties, zeros of both signs and one value.
-        let lengths = [37usize, 5, 37, 1, 5, 200, 37, 0];
+        // Eleven of one length make a block of eight and a part of one.
+        let lengths = [37usize, 5, 37, 1, 5, 200, 37, 0, 23, 23, 23, 23, 23, 23, 23, 23, 23, 23, 23];
         let columns: Vec<Vec<f64>> = lengths
             .iter()
             .enumerate()
