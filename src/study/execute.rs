@@ -140,7 +140,9 @@ pub fn run_jobs(
     };
     pool.install(|| {
         jobs.par_iter().for_each(|(study, seed)| {
-            if interrupted.load(Ordering::SeqCst) {
+            // A fold that failed (its scratch file's disk is full) ends the run: no more seeds
+            // are started whose results could not be kept.
+            if interrupted.load(Ordering::SeqCst) || lock(&fold_error).is_some() {
                 return;
             }
             let batch = SeedBatch::of(run_seed(&studies[*study], *seed));
