@@ -330,7 +330,19 @@ fn object_with<'a>(value: serde_json::Value, replace: &mut dyn FnMut(&str) -> Op
 }
 
 fn study_json(summary: &StudySummary) -> serde_json::Result<Json<'_>> {
-    let light = StudySummary { comparisons: Vec::new(), ..summary.clone() };
+    // Every field but the comparisons (a clone of the whole would copy their per-seed values).
+    let light = StudySummary {
+        name: summary.name.clone(),
+        title: summary.title.clone(),
+        description: summary.description.clone(),
+        fingerprint: summary.fingerprint.clone(),
+        seeds: summary.seeds,
+        min_seeds: summary.min_seeds,
+        experiment_order: summary.experiment_order.clone(),
+        experiments: summary.experiments.clone(),
+        figures: summary.figures.clone(),
+        comparisons: Vec::new(),
+    };
     let mut comparisons =
         Some(summary.comparisons.iter().map(comparison_json).collect::<serde_json::Result<Vec<_>>>()?);
     Ok(object_with(serde_json::to_value(&light)?, &mut |key| {
@@ -339,7 +351,16 @@ fn study_json(summary: &StudySummary) -> serde_json::Result<Json<'_>> {
 }
 
 fn comparison_json(result: &ComparisonResult) -> serde_json::Result<Json<'_>> {
-    let light = ComparisonResult { seeds: Vec::new(), a_values: Vec::new(), b_values: Vec::new(), ..result.clone() };
+    let light = ComparisonResult {
+        comparison: result.comparison.clone(),
+        a_estimate: result.a_estimate,
+        b_estimate: result.b_estimate,
+        paired: result.paired.clone(),
+        holds: result.holds,
+        seeds: Vec::new(),
+        a_values: Vec::new(),
+        b_values: Vec::new(),
+    };
     Ok(object_with(serde_json::to_value(&light)?, &mut |key| match key {
         "seeds" => Some(Json::Seeds(&result.seeds)),
         "a_values" => Some(Json::Numbers(&result.a_values)),
