@@ -2,6 +2,8 @@
 messages as the command line, and results that load into pandas in one line."""
 
 import json
+import os
+import shutil
 import subprocess
 
 import pandas
@@ -68,6 +70,9 @@ def test_ab_and_study_load_into_pandas():
     table = result.to_pandas()
     assert {"study", "experiment", "measure", "mean", "ci95_low", "ci95_high"} <= set(table.columns)
     assert (table["n"] <= 2).all() and (table["n"] == 2).any()
+    # With no `out`, the report went to a new temporary folder, which is the caller's to remove.
+    assert os.path.isfile(os.path.join(result.out, "results.json"))
+    shutil.rmtree(result.out)
 
 
 def test_errors_carry_the_command_lines_messages():

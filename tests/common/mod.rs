@@ -18,14 +18,43 @@ pub fn subsume(arguments: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
-/// A fresh, empty folder for one test (`create` makes it; otherwise it does not exist yet).
-pub fn scratch(name: &str, create: bool) -> PathBuf {
+/// A fresh, empty folder for one test (`create` makes it; otherwise it does not exist yet),
+/// removed when the test is done with it. A test that fails keeps its folder, so that what the
+/// binary wrote can be looked at; the failure message names it.
+pub fn scratch(name: &str, create: bool) -> Scratch {
     let directory = std::env::temp_dir().join(format!("subsume-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&directory);
     if create {
         std::fs::create_dir_all(&directory).unwrap();
     }
-    directory
+    Scratch(directory)
+}
+
+/// A test's folder (see [`scratch`]): a path, removed with what is in it when dropped.
+pub struct Scratch(PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("kept the failed test's folder {}", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
 }
 
 /// Standard output and standard error together.
