@@ -25,8 +25,8 @@ pub(crate) struct Clustering {
     latest: Cell<Option<(u32, Row, u8)>>,
     /// Scratch space for one update's memberships, kept so that an update allocates nothing.
     memberships: Vec<f32>,
-    /// Per action, its clusters' factors by bit (derived; see `FactorColumns`).
-    columns: Vec<FactorColumns>,
+    /// Per action, its clusters' factors side by side (derived; see `MembershipLanes`).
+    lanes: Vec<MembershipLanes>,
 }
 
 impl PartialEq for Clustering {
@@ -42,98 +42,147 @@ pub(crate) struct Cluster {
     pub(crate) probabilities: Vec<f32>,
     pub(crate) value: f32,
     pub(crate) count: f32,
-    /// For each setting of the first `PREFIX_BITS` bits, the product of their factors taken in
-    /// bit order from 1.0: the first steps of `membership`'s product, looked up instead of
-    /// multiplied. The same arithmetic in the same order, so memberships are identical. Kept
-    /// true by `refresh` after every change of `probabilities`.
-    prefix: Vec<f32>,
 }
-
-/// One action's clusters' factors for the bits after the prefix, laid out bit by bit across the
-/// clusters (`off[bit][cluster]` is `1 - p`, `on[bit][cluster]` is `p`): a state selects one row
-/// per bit for every cluster alike, so the memberships of all clusters are multiplied a row at
-/// a time, several clusters per instruction, each cluster's product still taken in bit order.
-/// Derived from the clusters' probabilities and kept in step with every change of them.
-#[derive(Debug, Clone, Default)]
-struct FactorColumns {
-    off: Vec<Vec<f32>>,
-    on: Vec<Vec<f32>>,
-}
-
-impl FactorColumns {
-    fn new(rest_bits: usize) -> FactorColumns {
-        FactorColumns { off: vec![Vec::new(); rest_bits], on: vec![Vec::new(); rest_bits] }
-    }
-
-    fn of(clusters: &[Cluster], rest_bits: usize) -> FactorColumns {
-        let mut columns = FactorColumns::new(rest_bits);
-        for cluster in clusters {
-            columns.push(cluster);
-        }
-        columns
-    }
-
-    /// The factors of the probabilities after the prefix.
-    fn rest(cluster: &Cluster) -> &[f32] {
-        &cluster.probabilities[cluster.probabilities.len().min(PREFIX_BITS)..]
-    }
-
-    fn push(&mut self, cluster: &Cluster) {
-        for ((off, on), &p) in self.off.iter_mut().zip(&mut self.on).zip(FactorColumns::rest(cluster)) {
-            off.push(1.0 - p);
-            on.push(p);
-        }
-    }
-
-    fn set(&mut self, index: usize, cluster: &Cluster) {
-        for ((off, on), &p) in self.off.iter_mut().zip(&mut self.on).zip(FactorColumns::rest(cluster)) {
-            off[index] = 1.0 - p;
-            on[index] = p;
-        }
-    }
-
-    fn remove(&mut self, index: usize) {
-        for (off, on) in self.off.iter_mut().zip(&mut self.on) {
-            off.remove(index);
-            on.remove(index);
-        }
-    }
-}
-
-/// How many memberships are computed together, on the stack (every cluster of an action when
-/// it has at most `MAX_CLUSTERS`, as a learner's always has).
-const MEMBERSHIP_CHUNK: usize = MAX_CLUSTERS;
-
-/// How many leading bits `Cluster::prefix` covers (256 entries).
-const PREFIX_BITS: usize = 8;
 
 impl Cluster {
     pub(crate) fn new(probabilities: Vec<f32>, value: f32, count: f32) -> Cluster {
-        let mut cluster = Cluster { probabilities, value, count, prefix: Vec::new() };
-        cluster.refresh();
-        cluster
+        Cluster { probabilities, value, count }
+    }
+}
+
+/// How many clusters' memberships are multiplied side by side: eight `f32`s, two SSE vectors
+/// (one AVX vector where the target has it).
+const LANES: usize = 8;
+
+/// How many leading bits a membership looks up instead of multiplying (256 entries a cluster).
+const PREFIX_BITS: usize = 8;
+
+/// One action's clusters as its memberships are computed: in blocks of [`LANES`] clusters, the
+/// `k`-th cluster in lane `k % LANES` of block `k / LANES`, so that a state's memberships of a
+/// whole block are made by one pass over the bits with the clusters side by side, with no
+/// branch on the state's bits and loops whose lengths do not change from call to call (a loop
+/// over the clusters per bit, as before, mispredicted its end at every bit). Each lane's
+/// product is the definition's, in bit order from 1.0, as
+/// [`Clustering::membership_by_definition`], so every membership is identical. A block's
+/// rows lie together, so that a membership reads one block's memory at a time.
+///
+/// Each table has a fixed number of rows per block, each row a value per lane. Derived from
+/// the clusters' probabilities and kept in step with every change of them. Lanes past the last
+/// cluster are never read.
+#[derive(Debug, Clone, Default)]
+struct MembershipLanes {
+    /// How many bits the prefix covers (`min(bits, PREFIX_BITS)`), and how many follow it.
+    prefix_bits: usize,
+    rest_bits: usize,
+    /// Per block, for each setting of the prefix bits, each lane's product of their factors
+    /// taken in bit order from 1.0: row `setting`.
+    prefix: Vec<[f32; LANES]>,
+    /// Per block, for each bit after the prefix, each lane's factor when the bit is off
+    /// (`1 - p`) and on (`p`): row `2 * bit + on`.
+    factors: Vec<[f32; LANES]>,
+    /// How many clusters the lanes hold.
+    clusters: usize,
+}
+
+impl MembershipLanes {
+    fn new(bits: usize) -> MembershipLanes {
+        let prefix_bits = bits.min(PREFIX_BITS);
+        MembershipLanes { prefix_bits, rest_bits: bits - prefix_bits, ..MembershipLanes::default() }
     }
 
-    /// Recomputes the prefix products from the probabilities.
-    fn refresh(&mut self) {
-        let bits = self.probabilities.len().min(PREFIX_BITS);
-        // Doubling, bit by bit: the products over the first k + 1 bits are those over the first
-        // k times bit k's factor, the very multiplications of the fold from 1.0 in bit order,
-        // in 510 multiplications instead of 2,048. In place, each new half written beside the
-        // old as two slices, which the compiler multiplies several entries at a time; every
-        // entry is written, so a prefix of the right length is not cleared first.
-        if self.prefix.len() != 1 << bits {
-            self.prefix.clear();
-            self.prefix.resize(1 << bits, 0.0);
+    fn of(clusters: &[Cluster], bits: usize) -> MembershipLanes {
+        let mut lanes = MembershipLanes::new(bits);
+        for cluster in clusters {
+            lanes.push(cluster);
         }
-        self.prefix[0] = 1.0;
-        for bit in 0..bits {
-            let p = self.probabilities[bit];
-            let (low, high) = self.prefix[..2 << bit].split_at_mut(1 << bit);
+        lanes
+    }
+
+    /// The rows per block of the prefix and factor tables.
+    fn rows(&self) -> [usize; 2] {
+        [1 << self.prefix_bits, 2 * self.rest_bits]
+    }
+
+    fn tables(&mut self) -> [&mut Vec<[f32; LANES]>; 2] {
+        [&mut self.prefix, &mut self.factors]
+    }
+
+    /// Adds a cluster after the others.
+    fn push(&mut self, cluster: &Cluster) {
+        if self.clusters.is_multiple_of(LANES) {
+            let rows = self.rows();
+            for (table, rows) in self.tables().into_iter().zip(rows) {
+                table.resize(table.len() + rows, [0.0; LANES]);
+            }
+        }
+        self.clusters += 1;
+        self.set(self.clusters - 1, cluster);
+    }
+
+    /// Writes cluster `index`'s lanes from its probabilities.
+    fn set(&mut self, index: usize, cluster: &Cluster) {
+        let (block, lane) = (index / LANES, index % LANES);
+        let [prefix_rows, factor_rows] = self.rows();
+        // The prefix products by doubling, bit by bit: the products over the first k + 1 bits
+        // are those over the first k times bit k's factor, the very multiplications of the
+        // fold from 1.0 in bit order, in 510 multiplications instead of 2,048. Made side by
+        // side in one array, which the compiler multiplies several entries at a time, then
+        // written to the cluster's lane.
+        let mut products = [0.0f32; 1 << PREFIX_BITS];
+        products[0] = 1.0;
+        for (bit, &p) in cluster.probabilities[..self.prefix_bits].iter().enumerate() {
+            let (low, high) = products[..2 << bit].split_at_mut(1 << bit);
             for (low, high) in low.iter_mut().zip(high) {
                 let product = *low;
                 *low = product * (1.0 - p);
                 *high = product * p;
+            }
+        }
+        for (row, product) in self.prefix[block * prefix_rows..][..prefix_rows].iter_mut().zip(products) {
+            row[lane] = product;
+        }
+        let factors = self.factors[block * factor_rows..][..factor_rows].chunks_exact_mut(2);
+        for (rows, &p) in factors.zip(&cluster.probabilities[self.prefix_bits..]) {
+            rows[0][lane] = 1.0 - p;
+            rows[1][lane] = p;
+        }
+    }
+
+    /// Removes cluster `index`, moving each later one a lane down.
+    fn remove(&mut self, index: usize) {
+        let (clusters, rows) = (self.clusters, self.rows());
+        for (table, rows) in self.tables().into_iter().zip(rows) {
+            for moved in index + 1..clusters {
+                let (from, to) = ((moved / LANES, moved % LANES), ((moved - 1) / LANES, (moved - 1) % LANES));
+                for row in 0..rows {
+                    table[to.0 * rows + row][to.1] = table[from.0 * rows + row][from.1];
+                }
+            }
+            // A lane freed at the end is written whole by the next `push`; a block left empty
+            // goes.
+            table.truncate((clusters - 1).div_ceil(LANES) * rows);
+        }
+        self.clusters -= 1;
+    }
+
+    /// Calls `visit(index, P(state in cluster))` for every cluster, in order.
+    #[inline]
+    fn for_each(&self, state: u32, mut visit: impl FnMut(usize, f32)) {
+        let [prefix_rows, factor_rows] = self.rows();
+        let setting = (state & ((1 << self.prefix_bits) - 1)) as usize;
+        let rest = state >> self.prefix_bits;
+        for block in 0..self.clusters.div_ceil(LANES) {
+            let mut products = self.prefix[block * prefix_rows + setting];
+            let factors = self.factors[block * factor_rows..][..factor_rows].chunks_exact(2);
+            for (bit, rows) in factors.enumerate() {
+                let factor = &rows[((rest >> bit) & 1) as usize];
+                for (product, factor) in products.iter_mut().zip(factor) {
+                    *product *= factor;
+                }
+            }
+            let first = block * LANES;
+            for (lane, product) in products.iter().enumerate().take(self.clusters - first) {
+                visit(first + lane, *product);
             }
         }
     }
@@ -158,7 +207,7 @@ impl Clustering {
             created: 0,
             latest: Cell::new(None),
             memberships: Vec::new(),
-            columns: vec![FactorColumns::new(bits.saturating_sub(PREFIX_BITS)); actions],
+            lanes: vec![MembershipLanes::new(bits); actions],
         }
     }
 
@@ -169,44 +218,24 @@ impl Clustering {
     /// Replaces an action's clusters, as loaded from a table file.
     pub(crate) fn set_clusters(&mut self, action: usize, clusters: Vec<Cluster>) {
         self.forget_latest(action);
-        self.columns[action] = FactorColumns::of(&clusters, self.bits.saturating_sub(PREFIX_BITS));
+        self.lanes[action] = MembershipLanes::of(&clusters, self.bits);
         self.clusters[action] = clusters;
     }
 
-    /// P(state in cluster): the product of p or 1 - p over the bits, in bit order. The one
-    /// cluster at a time form of `for_each_membership`, which the tests hold it to.
+    /// P(state in cluster): the product of p or 1 - p over the bits, in bit order from 1.0.
+    /// The definition `for_each_membership` is held to.
     #[cfg(test)]
-    fn membership(&self, cluster: &Cluster, state: u32) -> f32 {
-        let first = self.bits.min(PREFIX_BITS);
-        let start = cluster.prefix[(state & ((1 << first) - 1)) as usize];
-        cluster.probabilities[first..].iter().enumerate().fold(start, |product, (offset, &p)| {
-            product * if state & (1 << (first + offset)) != 0 { p } else { 1.0 - p }
-        })
+    fn membership_by_definition(cluster: &Cluster, state: u32) -> f32 {
+        cluster
+            .probabilities
+            .iter()
+            .enumerate()
+            .fold(1.0, |product, (bit, &p)| product * if state & (1 << bit) != 0 { p } else { 1.0 - p })
     }
 
     /// Calls `visit(index, P(state in cluster))` for every cluster of `action`, in order.
-    fn for_each_membership(&self, state: u32, action: usize, mut visit: impl FnMut(usize, f32)) {
-        let clusters = &self.clusters[action];
-        let columns = &self.columns[action];
-        let first = self.bits.min(PREFIX_BITS);
-        let low = (state & ((1 << first) - 1)) as usize;
-        let mut chunk = [0.0f32; MEMBERSHIP_CHUNK];
-        for start in (0..clusters.len()).step_by(MEMBERSHIP_CHUNK) {
-            let end = (start + MEMBERSHIP_CHUNK).min(clusters.len());
-            let products = &mut chunk[..end - start];
-            for (product, cluster) in products.iter_mut().zip(&clusters[start..end]) {
-                *product = cluster.prefix[low];
-            }
-            for bit in first..self.bits {
-                let row = if state & (1 << bit) != 0 { &columns.on[bit - first] } else { &columns.off[bit - first] };
-                for (product, factor) in products.iter_mut().zip(&row[start..end]) {
-                    *product *= factor;
-                }
-            }
-            for (offset, product) in products.iter().enumerate() {
-                visit(start + offset, *product);
-            }
-        }
+    fn for_each_membership(&self, state: u32, action: usize, visit: impl FnMut(usize, f32)) {
+        self.lanes[action].for_each(state, visit);
     }
 
     /// Q(state, a) = sum of P(s in c) Q(c) over a's clusters, over the sum of P(s in c).
@@ -285,17 +314,16 @@ impl Clustering {
                     let p = (cluster.probabilities[bit] * count + on) / (count + 1.0);
                     cluster.probabilities[bit] = p.clamp(FLOOR, 1.0 - FLOOR);
                 }
-                cluster.refresh();
                 cluster.value += beta * (target - cluster.value);
                 cluster.count += 1.0;
-                self.columns[action].set(index, cluster);
+                self.lanes[action].set(index, cluster);
                 index
             }
             None => {
                 let probabilities =
                     (0..self.bits).map(|bit| if state & (1 << bit) != 0 { 1.0 - FLOOR } else { FLOOR }).collect();
                 let cluster = Cluster::new(probabilities, updated, 1.0);
-                self.columns[action].push(&cluster);
+                self.lanes[action].push(&cluster);
                 self.clusters[action].push(cluster);
                 self.created += 1;
                 self.clusters[action].len() - 1
@@ -319,7 +347,7 @@ impl Clustering {
                 || a.probabilities.iter().zip(&b.probabilities).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt();
             if (a.value - b.value).abs() < self.delta && distance() < self.rho {
                 let absorbed = self.clusters[action].remove(other);
-                self.columns[action].remove(other);
+                self.lanes[action].remove(other);
                 if other < index {
                     index -= 1;
                 }
@@ -328,10 +356,9 @@ impl Clustering {
                 for (p, q) in kept.probabilities.iter_mut().zip(&absorbed.probabilities) {
                     *p = (*p * kept.count + q * absorbed.count) / total;
                 }
-                kept.refresh();
                 kept.value = (kept.value * kept.count + absorbed.value * absorbed.count) / total;
                 kept.count = total;
-                self.columns[action].set(index, kept);
+                self.lanes[action].set(index, kept);
                 other = 0;
             } else {
                 other += 1;
@@ -345,30 +372,38 @@ mod tests {
     use super::*;
 
     #[test]
-    fn memberships_from_the_prefix_table_equal_the_whole_product() {
-        let clustering = Clustering::new(18, 1, 0.01, 0.5, 0.5);
+    fn memberships_from_the_lanes_equal_the_whole_product() {
+        // 203 clusters (25 full blocks of lanes and one with three), for states of 18 bits (a
+        // prefix and ten more) and of 5 (a prefix only).
         let mut seed = 12345u32;
         let mut next = || {
             seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
             seed
         };
-        for _ in 0..200 {
-            let probabilities: Vec<f32> = (0..18).map(|_| (next() % 1000) as f32 / 1000.0).collect();
-            let cluster = Cluster::new(probabilities.clone(), 0.0, 1.0);
-            for _ in 0..50 {
-                let state = next() & ((1 << 18) - 1);
-                let whole = (0..18).fold(1.0f32, |product, bit| {
-                    let p = probabilities[bit];
-                    product * if state & (1 << bit) != 0 { p } else { 1.0 - p }
-                });
-                assert_eq!(clustering.membership(&cluster, state).to_bits(), whole.to_bits());
+        for bits in [18usize, 5] {
+            let mut clustering = Clustering::new(bits, 1, 0.01, 0.5, 0.5);
+            let clusters: Vec<Cluster> = (0..203)
+                .map(|_| Cluster::new((0..bits).map(|_| (next() % 1000) as f32 / 1000.0).collect(), 0.0, 1.0))
+                .collect();
+            clustering.set_clusters(0, clusters.clone());
+            for _ in 0..500 {
+                let state = next() & ((1 << bits) - 1);
+                let mut found = Vec::new();
+                clustering.for_each_membership(state, 0, |index, membership| found.push((index, membership.to_bits())));
+                let whole: Vec<(usize, u32)> = clusters
+                    .iter()
+                    .enumerate()
+                    .map(|(index, cluster)| (index, Clustering::membership_by_definition(cluster, state).to_bits()))
+                    .collect();
+                assert_eq!(found, whole);
             }
         }
     }
 
     #[test]
-    fn memberships_by_columns_equal_each_clusters_own_product_through_changes() {
-        let mut clustering = Clustering::new(18, 2, 0.01, 0.5, 0.3);
+    fn memberships_by_lanes_equal_each_clusters_own_product_through_changes() {
+        // A rho wide enough that clusters merge often, moving the later ones down a lane.
+        let mut clustering = Clustering::new(18, 2, 0.01, 0.5, 1.5);
         let mut seed = 777u32;
         let mut next = || {
             seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
@@ -388,7 +423,7 @@ mod tests {
                 let expected: Vec<(usize, f32)> = clustering.clusters[action]
                     .iter()
                     .enumerate()
-                    .map(|(index, cluster)| (index, clustering.membership(cluster, probe)))
+                    .map(|(index, cluster)| (index, Clustering::membership_by_definition(cluster, probe)))
                     .collect();
                 assert_eq!(found.len(), expected.len());
                 for ((index, ours), (_, theirs)) in found.iter().zip(&expected) {
@@ -396,7 +431,10 @@ mod tests {
                 }
             }
         }
-        assert!(clustering.created > 10, "the test should make and merge clusters");
+        // Clusters were made past a block of lanes and merged, moving later ones down a lane.
+        let kept: usize = clustering.clusters.iter().map(Vec::len).sum();
+        assert!(clustering.clusters.iter().any(|clusters| clusters.len() > LANES), "{kept}");
+        assert!(kept + 10 < clustering.created, "made {}, kept {kept}", clustering.created);
     }
 
     #[test]
