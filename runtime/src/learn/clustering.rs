@@ -67,8 +67,9 @@ const PREFIX_BITS: usize = 8;
 /// rows lie together, so that a membership reads one block's memory at a time.
 ///
 /// Each table has a fixed number of rows per block, each row a value per lane. Derived from
-/// the clusters' probabilities and kept in step with every change of them. Lanes past the last
-/// cluster are never read.
+/// the clusters' probabilities and kept in step with every change of them. A lane past the
+/// last cluster holds whatever it held (zeros, or a cluster since removed): its product is
+/// made with the others' and never given to anyone.
 #[derive(Debug, Clone, Default)]
 struct MembershipLanes {
     /// How many bits the prefix covers (`min(bits, PREFIX_BITS)`), and how many follow it.
