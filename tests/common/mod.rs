@@ -20,7 +20,7 @@ pub fn subsume(arguments: &[&str]) -> Output {
 
 /// A fresh, empty folder for one test (`create` makes it; otherwise it does not exist yet),
 /// removed when the test is done with it. A test that fails keeps its folder, so that what the
-/// binary wrote can be looked at; the failure message names it.
+/// binary wrote can be looked at, and prints where it is.
 pub fn scratch(name: &str, create: bool) -> Scratch {
     let directory = std::env::temp_dir().join(format!("subsume-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&directory);
