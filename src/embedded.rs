@@ -19,7 +19,7 @@ pub const FILES: &[(&str, &str)] = &[
     ("architectures/handcoded.arch", include_str!("../architectures/handcoded.arch")),
     ("architectures/random.arch", include_str!("../architectures/random.arch")),
     ("worlds/original.toml", include_str!("../worlds/original.toml")),
-    ("worlds/original-12x10.toml", include_str!("../worlds/original-12x10.toml")),
+    ("worlds/original-calibrated.toml", include_str!("../worlds/original-calibrated.toml")),
     ("worlds/cluttered-generated.toml", include_str!("../worlds/cluttered-generated.toml")),
     ("worlds/sparse-generated.toml", include_str!("../worlds/sparse-generated.toml")),
     ("worlds/cluttered.toml", include_str!("../worlds/cluttered.toml")),

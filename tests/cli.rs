@@ -215,7 +215,7 @@ fn render_draws_worlds_and_traces_and_rejects_broken_worlds() {
     let output = subsume(&["render", "worlds/original.toml", "--trace", path_str(&trace), "-o", path_str(&png)]);
     assert!(output.status.success(), "{}", text(&output));
     assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
-    let good = std::fs::read_to_string(workspace().join("worlds/original-12x10.toml")).unwrap();
+    let good = std::fs::read_to_string(workspace().join("worlds/original.toml")).unwrap();
     for (broken, field) in [
         (good.replace("box_size", "box_sise"), "box_sise"),
         (good.replace("width = 144.0", "width = -1.0"), "arena.width"),

@@ -43,7 +43,7 @@ fn a_trajectory_has_a_legend_scale_bar_and_start_and_end_markers_and_refuses_ano
     for label in ["start (heading)", "end", "box at start", "box at end", "area covered", "obstacle", "path: "] {
         assert!(svg.contains(&format!(">{label}")), "legend entry `{label}` missing");
     }
-    assert!(svg.contains("in (arena 288 x 192 in)"), "scale bar missing");
+    assert!(svg.contains("in (arena 144 x 120 in)"), "scale bar missing");
     assert!(svg.contains("obelix6 on original: trial 2 of 2, seed 1"));
     let by_time = directory.join("time.svg");
     let output =

@@ -18,7 +18,7 @@ from . import _subsume
 def _default_steps(world: str) -> int:
     # The protocols of `subsume ab`: [M97]'s 100 moves a trial in its original room, 1,000 in
     # the larger worlds.
-    return 100 if world in ("original", "original-12x10") else 1000
+    return 100 if world in ("original", "original-calibrated") else 1000
 
 
 def _observation_space(observation: str, bits: int, states: int) -> spaces.Space:

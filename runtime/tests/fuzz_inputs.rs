@@ -91,7 +91,7 @@ proptest! {
 
     #[test]
     fn mutated_worlds_load_or_are_refused(seed in any::<u64>(), which in 0usize..5) {
-        let name = ["original", "original-12x10", "cluttered", "sparse-generated", "cluttered-generated"][which];
+        let name = ["original", "original-calibrated", "cluttered", "sparse-generated", "cluttered-generated"][which];
         let text = mutate(&shipped(&format!("worlds/{name}.toml")), seed);
         if let Ok(world) = World::from_toml("fuzz.toml", &text, &body()) {
             // A world that loads must also draw its per-run layouts.

@@ -11,7 +11,7 @@ fn body() -> RobotBody {
 }
 
 fn original() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../worlds/original-12x10.toml")).unwrap()
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../worlds/original.toml")).unwrap()
 }
 
 #[test]
@@ -113,13 +113,13 @@ fn small_acceptances_found_in_the_attack_are_fixed() {
 fn world_errors_name_line_column_and_the_right_field_in_plain_words() {
     let good = original();
     for (broken, expected) in [
-        (good.replace("height = 120.0\n", ""), "broken.toml:13:1: field `arena.height`: missing field `height`"),
+        (good.replace("height = 120.0\n", ""), "broken.toml:24:1: field `arena.height`: missing field `height`"),
         (
             good.replace("heading = \"random\"", "heading = \"north\""),
             "field `start.heading`: expected degrees from -360 to 360, or \"random\"",
         ),
         (good.replace("center = [72.0, 48.0]", "center = [300.0, 48.0]"), "field `boxes[0].center`"),
-        (good.replace("width = 144.0", "width = -1.0"), "broken.toml:14:9: field `arena.width`"),
+        (good.replace("width = 144.0", "width = -1.0"), "broken.toml:25:9: field `arena.width`"),
     ] {
         let message = World::from_toml("broken.toml", &broken, &body()).unwrap_err().to_string();
         assert!(message.contains(expected), "{message}\nshould contain\n{expected}");

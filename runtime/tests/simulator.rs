@@ -46,11 +46,22 @@ fn reading(state: &SimState, unit: u32) -> u32 {
 
 #[test]
 fn each_bin_boundary_reads_as_documented() {
+    // The shipped profile reads the papers' bins literally: nothing closer than 9 in.
     let body = body();
-    for (gap, expected) in [(3.0, 1), (8.9, 1), (9.0, 1), (17.9, 1), (18.05, 2), (29.9, 2), (30.05, 0), (40.0, 0)] {
+    let bins = [(8.0, 0), (9.0, 1), (10.0, 1), (17.9, 1), (18.05, 2), (29.9, 2), (30.05, 0), (40.0, 0)];
+    for (gap, expected) in [(3.0, 0), (8.9, 0)].into_iter().chain(bins) {
         let (world, body) = scene(&obstacle_ahead_of_unit(&body, 3, gap));
         let state = start(&world, &body);
         assert_eq!(reading(&state, 3), expected, "gap {gap}");
+    }
+    // The reading `closer-reads-near`: closer than the first bin reads as the first bin.
+    let mut profile = ProfileLibrary::default().find("obelix").unwrap().unwrap();
+    profile.sonar.closer_reads_first_bin = true;
+    let near = RobotBody::from_profile(&profile);
+    for (gap, expected) in [(3.0, 1), (8.0, 1), (8.9, 1)].into_iter().chain(bins.into_iter().skip(1)) {
+        let (world, _) = scene(&obstacle_ahead_of_unit(&near, 3, gap));
+        let state = start(&world, &near);
+        assert_eq!(reading(&state, 3), expected, "closer reads near, gap {gap}");
     }
 }
 
@@ -294,8 +305,7 @@ fn the_shipped_worlds_load_and_broken_ones_name_the_field() {
         let path = format!("{}/../worlds/{name}.toml", env!("CARGO_MANIFEST_DIR"));
         World::load(std::path::Path::new(&path), &body).unwrap_or_else(|error| panic!("{error}"));
     }
-    let good =
-        std::fs::read_to_string(format!("{}/../worlds/original-12x10.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let good = std::fs::read_to_string(format!("{}/../worlds/original.toml", env!("CARGO_MANIFEST_DIR"))).unwrap();
     let cases = [
         (good.replace("coverage_cell", "coverage_cel"), "coverage_cel"),
         (good.replace("width = 144.0", "width = -144.0"), "arena.width"),

@@ -278,6 +278,8 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
                         source: "ab".into(),
                         measure,
                         relative_to: None,
+                        relative: Default::default(),
+                        b_measure: None,
                         a: experiments[first].id.clone(),
                         b: experiments[second].id.clone(),
                         // ab states no claim; the verdict is the finding.

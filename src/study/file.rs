@@ -84,6 +84,14 @@ struct ComparisonFile {
     /// Compare `measure` minus this measure, per seed, instead of `measure` itself.
     #[serde(default)]
     relative_to: Option<Spanned<String>>,
+    /// How `measure` is taken relative to `relative_to`: their difference (the default) or
+    /// their ratio.
+    #[serde(default)]
+    relative: Option<Spanned<Relation>>,
+    /// B's measure when it is A's under another name (the same behavior named otherwise in the
+    /// other architecture); of the same kind as `measure`.
+    #[serde(default)]
+    b_measure: Option<Spanned<String>>,
     a: Spanned<String>,
     b: Spanned<String>,
     expect: Spanned<Expectation>,
@@ -106,6 +114,49 @@ struct BarsFile {
     title: String,
     measure: Spanned<String>,
     experiments: Vec<Spanned<String>>,
+}
+
+/// How a comparison takes its measure relative to another, per seed and arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Relation {
+    /// `measure - relative_to`.
+    #[default]
+    Difference,
+    /// `measure / relative_to`, for a claim about shares ("random comes close to the learner only
+    /// at unwedging": random's rating as a share of the learner's); a seed whose `relative_to` is
+    /// not positive has no ratio and is left out of the pairs.
+    Ratio,
+}
+
+impl Relation {
+    pub fn is_difference(&self) -> bool {
+        *self == Relation::Difference
+    }
+
+    /// The relation's name as a study file writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Relation::Difference => "difference",
+            Relation::Ratio => "ratio",
+        }
+    }
+
+    /// The operator between the two measures in a table: `-` or `/`.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Relation::Difference => "-",
+            Relation::Ratio => "/",
+        }
+    }
+
+    /// One arm's value on one seed, `None` where it is undefined.
+    pub fn apply(self, measure: f64, relative_to: f64) -> Option<f64> {
+        match self {
+            Relation::Difference => Some(measure - relative_to),
+            Relation::Ratio => (relative_to > 0.0).then(|| measure / relative_to).filter(|ratio| ratio.is_finite()),
+        }
+    }
 }
 
 /// What a comparison claims, in the measure's own direction: A better or B better (for a
@@ -192,15 +243,40 @@ pub struct Comparison {
     pub claim: String,
     pub source: String,
     pub measure: String,
-    /// When set, each arm's value per seed is `measure` minus this measure.
+    /// When set, each arm's value per seed is `measure` minus (or over, by `relative`) this
+    /// measure.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub relative_to: Option<String>,
+    #[serde(default, skip_serializing_if = "Relation::is_difference")]
+    pub relative: Relation,
+    /// B's own name for the measure, when it differs from A's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_measure: Option<String>,
     pub a: String,
     pub b: String,
     pub expect: Expectation,
     /// The equivalence margin stated for this claim, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub margin: Option<f64>,
+}
+
+impl Comparison {
+    /// The measure one arm is compared on: `measure`, or for B its `b_measure`.
+    pub fn measure_of(&self, arm_is_b: bool) -> &str {
+        match (&self.b_measure, arm_is_b) {
+            (Some(b_measure), true) => b_measure,
+            _ => &self.measure,
+        }
+    }
+
+    /// What is compared, in a table's words: `m`, `m - r`, `m / r`, or `m` against `b`.
+    pub fn compared_quantity(&self) -> String {
+        match (&self.relative_to, &self.b_measure) {
+            (Some(relative), _) => format!("{} {} {relative}", self.measure, self.relative.symbol()),
+            (None, Some(b_measure)) => format!("{} against {b_measure}", self.measure),
+            (None, None) => self.measure.clone(),
+        }
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -382,10 +458,27 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
         let (a, b) = (find(&comparison.a, &mut problems), find(&comparison.b, &mut problems));
         if let (Some(a), Some(b)) = (a, b) {
             check_measure(a, &comparison.measure, &mut problems);
-            check_measure(b, &comparison.measure, &mut problems);
+            check_measure(b, comparison.b_measure.as_ref().unwrap_or(&comparison.measure), &mut problems);
             if let Some(relative) = &comparison.relative_to {
                 check_measure(a, relative, &mut problems);
                 check_measure(b, relative, &mut problems);
+            } else if let Some(relation) = &comparison.relative {
+                problems.push(problem_at(relation, "`relative` needs `relative_to`, the measure it relates to".into()));
+            }
+            if let Some(b_measure) = &comparison.b_measure {
+                let kind = |name: &str| measure_info(name).map(|(info, _)| info.name);
+                if comparison.relative_to.is_some() {
+                    problems.push(problem_at(b_measure, "`b_measure` cannot be used with `relative_to`".into()));
+                } else if kind(b_measure.get_ref()) != kind(comparison.measure.get_ref()) {
+                    problems.push(problem_at(
+                        b_measure,
+                        format!(
+                            "`b_measure` `{}` is not the same kind of measure as `{}`",
+                            b_measure.get_ref(),
+                            comparison.measure.get_ref()
+                        ),
+                    ));
+                }
             }
             let direction = comparison_direction(comparison.measure.get_ref(), comparison.relative_to.is_some());
             let expect = *comparison.expect.get_ref();
@@ -422,6 +515,8 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
                 source: comparison.source.clone(),
                 measure: comparison.measure.get_ref().clone(),
                 relative_to: comparison.relative_to.as_ref().map(|relative| relative.get_ref().clone()),
+                relative: comparison.relative.as_ref().map(|relation| *relation.get_ref()).unwrap_or_default(),
+                b_measure: comparison.b_measure.as_ref().map(|measure| measure.get_ref().clone()),
                 a: comparison.a.get_ref().clone(),
                 b: comparison.b.get_ref().clone(),
                 expect: *comparison.expect.get_ref(),

@@ -187,17 +187,24 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
         .comparisons
         .par_iter()
         .map(|comparison| {
-            let compared = |experiment: &str| -> Result<BTreeMap<u64, f64>, String> {
-                let values = runs.values_by_seed(experiment, &comparison.measure)?;
+            let compared = |experiment: &str, arm_is_b: bool| -> Result<BTreeMap<u64, f64>, String> {
+                let values = runs.values_by_seed(experiment, comparison.measure_of(arm_is_b))?;
                 Ok(match &comparison.relative_to {
                     None => values,
                     Some(relative) => {
                         let base = runs.values_by_seed(experiment, relative)?;
-                        values.into_iter().filter_map(|(seed, x)| base.get(&seed).map(|y| (seed, x - y))).collect()
+                        values
+                            .into_iter()
+                            .filter_map(|(seed, x)| {
+                                base.get(&seed)
+                                    .and_then(|y| comparison.relative.apply(x, *y))
+                                    .map(|value| (seed, value))
+                            })
+                            .collect()
                     }
                 })
             };
-            let (a, b) = (compared(&comparison.a)?, compared(&comparison.b)?);
+            let (a, b) = (compared(&comparison.a, false)?, compared(&comparison.b, true)?);
             // Pair by seed: seed i gave both arms the same starts.
             let paired: Vec<(u64, f64, f64)> =
                 a.iter().filter_map(|(seed, x)| b.get(seed).map(|y| (*seed, *x, *y))).collect();
@@ -210,16 +217,16 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
             let result = compare(&xs, &ys, judgement);
             // An arm's own measure was estimated above from the same values by seed: taken from
             // there rather than bootstrapped again.
-            let arm_estimate = |experiment: &str, values: &BTreeMap<u64, f64>| {
+            let arm_estimate = |experiment: &str, arm_is_b: bool, values: &BTreeMap<u64, f64>| {
                 let summarised = experiments.get(experiment).and_then(|summary: &ExperimentSummary| {
-                    summary.measures.get(&comparison.measure).filter(|_| comparison.relative_to.is_none())
+                    summary.measures.get(comparison.measure_of(arm_is_b)).filter(|_| comparison.relative_to.is_none())
                 });
                 summarised.copied().unwrap_or_else(|| estimate_in(&values.values().copied().collect::<Vec<_>>(), range))
             };
             Ok(ComparisonResult {
                 comparison: comparison.clone(),
-                a_estimate: arm_estimate(&comparison.a, &a),
-                b_estimate: arm_estimate(&comparison.b, &b),
+                a_estimate: arm_estimate(&comparison.a, false, &a),
+                b_estimate: arm_estimate(&comparison.b, true, &b),
                 holds: false,
                 paired: result,
                 seeds,
@@ -262,6 +269,8 @@ pub(crate) fn comparison_for_tests(expect: crate::study::file::Expectation, a: &
             source: "s".into(),
             measure: "measures.distance_ft".into(),
             relative_to: None,
+            relative: Default::default(),
+            b_measure: None,
             a: "a".into(),
             b: "b".into(),
             expect,
@@ -274,5 +283,144 @@ pub(crate) fn comparison_for_tests(expect: crate::study::file::Expectation, a: &
         seeds: (1..=a.len() as u64).collect(),
         a_values: a.to_vec(),
         b_values: b.to_vec(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::embedded::Origin;
+    use crate::study::collect::SeedBatch;
+    use crate::study::file::{load_study_text, Expectation};
+    use crate::study::readings::Reading;
+    use crate::study::stats::Verdict;
+
+    /// A study of the claim encodings that read more than one measure: a ratio of two measures
+    /// per arm, and a measure that B names otherwise.
+    const CLAIMS: &str = r#"
+name = "claims"
+title = "claim encodings"
+
+[[experiments]]
+id = "learner"
+architecture = "../architectures/obelix3.arch"
+world = "../worlds/original.toml"
+trials = 1
+steps = 10
+
+[[experiments]]
+id = "random"
+architecture = "../architectures/random.arch"
+world = "../worlds/original.toml"
+trials = 1
+steps = 10
+
+[[experiments]]
+id = "six"
+architecture = "../architectures/obelix6.arch"
+world = "../worlds/original.toml"
+trials = 1
+steps = 10
+
+[[comparisons]]
+claim = "random's share of the learner is larger at unwedging than at finding"
+source = "test"
+measure = "behaviors.unwedger.performance_rating"
+relative_to = "behaviors.finder.performance_rating"
+relative = "ratio"
+a = "learner"
+b = "random"
+expect = "a_lower"
+
+[[comparisons]]
+claim = "the same, as a difference"
+source = "test"
+measure = "behaviors.unwedger.performance_rating"
+relative_to = "behaviors.finder.performance_rating"
+a = "learner"
+b = "random"
+expect = "a_lower"
+
+[[comparisons]]
+claim = "six spends less time unwedging"
+source = "test"
+measure = "behaviors.unwedge.active_pct"
+b_measure = "behaviors.unwedger.active_pct"
+a = "six"
+b = "learner"
+expect = "a_lower"
+"#;
+
+    /// The journal line of one hand-made seed, as `runs.jsonl` holds it.
+    fn journal_line(fingerprint: &str, seed: u64) -> String {
+        let wobble = (seed as f64 * 0.37).sin() * 0.02;
+        // The learner's unwedging rating is twice its finding rating; random's is 2.5 times
+        // its own, but random's lead of unwedging over finding (0.3) is smaller than the
+        // learner's (0.4): the ratio and the difference point opposite ways. Seed 12's random
+        // finder never earned above its minimum: no ratio there.
+        let random_finder = if seed == 12 { 0.0 } else { 0.2 + wobble };
+        format!(
+            r#"{{"study":"claims","fingerprint":"{fingerprint}","seeds":[{seed}],"measures":{{
+            "learner":{{"behaviors.finder.performance_rating":[{lf}],"behaviors.unwedger.performance_rating":[{lu}],"behaviors.unwedger.active_pct":[{la}]}},
+            "random":{{"behaviors.finder.performance_rating":[{random_finder}],"behaviors.unwedger.performance_rating":[{ru}]}},
+            "six":{{"behaviors.unwedge.active_pct":[{sa}]}}}},"curves":{{}}}}"#,
+            lf = 0.4 + wobble,
+            lu = 0.8 + 2.0 * wobble,
+            la = 65.0 + 100.0 * wobble,
+            ru = 0.5 + 2.5 * wobble,
+            sa = 50.0 - 50.0 * wobble,
+        )
+        .replace('\n', "")
+    }
+
+    #[test]
+    fn ratios_and_measures_named_otherwise_are_compared_as_the_claim_states() {
+        let study =
+            load_study_text(Origin::Builtin("studies/claims.toml".into()), CLAIMS, &Reading::as_written()).unwrap();
+        let scratch = tempfile::tempdir().unwrap();
+        let mut collected = CollectedRuns::new(std::slice::from_ref(&study), scratch.path());
+        for seed in 1..=12 {
+            let batch: SeedBatch = serde_json::from_str(&journal_line(&study.fingerprint, seed)).unwrap();
+            collected.add(&batch).unwrap();
+        }
+        let summary = summarise(&study, 12, &collected, false).unwrap();
+        let [ratio, difference, renamed] = &summary.comparisons[..] else { panic!("three comparisons") };
+        // The ratio: 2 against 2.5 on every seed but the one without a ratio.
+        assert_eq!(ratio.seeds, (1..=11).collect::<Vec<u64>>());
+        for (learner, random) in ratio.a_values.iter().zip(&ratio.b_values) {
+            assert!((learner - 2.0).abs() < 1e-9 && (random - 2.5).abs() < 1e-9, "{learner} {random}");
+        }
+        assert_eq!(ratio.paired.verdict, Verdict::ALower);
+        assert!(ratio.holds);
+        // The difference form of the same measures finds the learner's lead larger.
+        assert_eq!(difference.seeds.len(), 12);
+        assert_eq!(difference.paired.verdict, Verdict::AHigher);
+        assert!(!difference.holds);
+        // B's own name for the measure: the 3-behavior robot's `unwedger`.
+        assert_eq!(
+            renamed.comparison.compared_quantity(),
+            "behaviors.unwedge.active_pct against behaviors.unwedger.active_pct"
+        );
+        assert!((renamed.b_estimate.mean - 65.0).abs() < 2.0 && (renamed.a_estimate.mean - 50.0).abs() < 2.0);
+        assert_eq!(renamed.paired.verdict, Verdict::ALower);
+        assert!(renamed.holds && renamed.comparison.expect == Expectation::ALower);
+    }
+
+    #[test]
+    fn a_relation_without_its_measure_and_a_b_measure_of_another_kind_are_refused() {
+        let broken = CLAIMS
+            .replacen(
+                "relative_to = \"behaviors.finder.performance_rating\"\nrelative = \"ratio\"",
+                "relative = \"ratio\"",
+                1,
+            )
+            .replace(
+                "b_measure = \"behaviors.unwedger.active_pct\"",
+                "b_measure = \"behaviors.unwedger.average_reward\"",
+            );
+        let problems = load_study_text(Origin::Builtin("studies/claims.toml".into()), &broken, &Reading::as_written())
+            .unwrap_err();
+        assert!(problems.rendered.contains("`relative` needs `relative_to`"), "{}", problems.rendered);
+        assert!(problems.rendered.contains("is not the same kind of measure"), "{}", problems.rendered);
     }
 }

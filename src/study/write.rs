@@ -119,10 +119,7 @@ pub fn study_markdown(summary: &StudySummary) -> String {
                 "\n### Published comparisons\n\n| claim | measure | A | B | A - B (95% CI) | P(pair) | P(all) | verdict | holds | runs |\n|---|---|---|---|---|---|---|---|---|---|"
             );
             for (index, comparison) in summary.comparisons.iter().enumerate() {
-                let measure = match &comparison.comparison.relative_to {
-                    None => comparison.comparison.measure.clone(),
-                    Some(relative) => format!("{} - {relative}", comparison.comparison.measure),
-                };
+                let measure = comparison.comparison.compared_quantity();
                 let _ = writeln!(
                     out,
                     "| {} ({}) | `{}` | `{}`: {} | `{}`: {} | {} | {:.2} | {:.2} | {} | {} | [{} seeds](report.html#{}) |",
@@ -225,7 +222,9 @@ pub fn csv_field(text: &str) -> String {
 /// comparison's verdict repeated, so that a reader can recompute every statistic. Written as it
 /// is made: at 10,000 seeds it is tens of megabytes.
 pub fn write_comparisons_csv(summaries: &[StudySummary], out: &mut dyn std::io::Write) -> std::io::Result<()> {
-    out.write_all(b"study,claim,measure,relative_to,a,b,expect,verdict,holds,seed,a_value,b_value\n")?;
+    out.write_all(
+        b"study,claim,measure,relative_to,relation,b_measure,a,b,expect,verdict,holds,seed,a_value,b_value\n",
+    )?;
     let field = csv_field;
     for summary in summaries {
         for result in &summary.comparisons {
@@ -236,11 +235,13 @@ pub fn write_comparisons_csv(summaries: &[StudySummary], out: &mut dyn std::io::
                 serde_json::to_value(result.paired.verdict).ok().and_then(|value| value.as_str().map(str::to_string));
             // The columns every row of this comparison repeats, made once.
             let repeated = format!(
-                "{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{}",
                 field(&summary.name),
                 field(&comparison.claim),
                 comparison.measure,
                 comparison.relative_to.as_deref().unwrap_or(""),
+                if comparison.relative_to.is_some() { comparison.relative.name() } else { "" },
+                comparison.b_measure.as_deref().unwrap_or(""),
                 field(&comparison.a),
                 field(&comparison.b),
                 expect.as_deref().unwrap_or(""),
@@ -426,7 +427,7 @@ mod tests {
             serde_json::to_string_pretty(&results).unwrap() + "\n"
         };
         assert_eq!(streamed(None), as_value(None));
-        let table = Robustness { readings: Vec::new(), rows: Vec::new() };
+        let table = Robustness { readings: Vec::new(), rows: Vec::new(), fits: Vec::new() };
         assert_eq!(streamed(Some(&table)), as_value(Some(&table)));
         assert!(streamed(None).find("\"alpha\"") < streamed(None).find("\"zeta\""));
     }
