@@ -29,7 +29,7 @@ pub fn plan_text(plan: &Plan) -> String {
             Control::Learned(learner) => {
                 let _ = writeln!(
                     out,
-                    "  learner: method {}, beta {}, gamma {}, explore {}, generalize {}, backup {}, table {}, spread {}, percolate {}",
+                    "  learner: method {}, beta {}, gamma {}, explore {}, generalize {}, backup {}, table {}, spread {}, percolate {}, ties {}",
                     method_text(&learner.method),
                     learner.beta,
                     learner.gamma,
@@ -47,6 +47,11 @@ pub fn plan_text(plan: &Plan) -> String {
                     match learner.percolate {
                         Percolate::Own => "own",
                         Percolate::Across => "across",
+                        Percolate::Reward => "reward",
+                    },
+                    match learner.ties {
+                        Ties::Forward => "forward",
+                        Ties::Random => "random",
                     }
                 );
             }

@@ -76,6 +76,8 @@ pub struct LearnerSettings {
     pub spread: Spread,
     /// Whose earlier moves an update's reward percolates to.
     pub percolate: Percolate,
+    /// How the greedy choice breaks a tie between equal values.
+    pub ties: Ties,
 }
 
 impl Default for LearnerSettings {
@@ -93,7 +95,16 @@ impl Default for LearnerSettings {
             // by k or less, its tables being B+ trees that hold only states written so far; its
             // entries per state reached never exceed about 4, which only this reading gives.
             spread: Spread::Existing,
+            // chosen: [M97] "percolation of reward values back in time, five levels of recursion"
+            // is a recursion over one learning table's earlier state-action pairs, and each
+            // behavior has its own table; the spec reads it as "the previous (up to) five
+            // state-action pairs of the same behavior". Reaching other behaviors' tables (Section
+            // 7's "past actions ... summarily punished") is the reading `percolate-across`.
             percolate: Percolate::Own,
+            // chosen: the one tie rule either paper states is [M97]'s, "forward" on a row never
+            // seen; [MC91] states none, and a plain argmax over its action list (forward first)
+            // gives the same. Random among the tied actions is the reading `ties-random`.
+            ties: Ties::Forward,
         }
     }
 }
@@ -132,6 +143,22 @@ pub enum Percolate {
     /// behavior made them, discounted by gamma per move, in the maker's table: [M97] Section 7
     /// has "the past actions ... summarily punished" after another behavior takes over.
     Across,
+    /// The reward itself (not the error) reaches the robot's previous `d` moves, whichever
+    /// behavior made them, discounted by gamma per move, added to the maker's value: the
+    /// additive reading of "summarily punished", where a later -3 is charged to every move that
+    /// led there however well it was already predicted.
+    Reward,
+}
+
+/// How the greedy action is chosen among equal values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Ties {
+    /// The first largest value in the robot profile's action order, and the forward action on
+    /// a row that is all zero ([M97]).
+    Forward,
+    /// Uniformly at random among the largest values (all actions on a row that is all zero),
+    /// from the agent's stream of draws.
+    Random,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -9,7 +9,7 @@ use subsume_runtime::sim::body::RobotBody;
 use subsume_runtime::sim::geometry::{direction, point_distance, rectangles_overlap, Point};
 use subsume_runtime::sim::motion::SKIN;
 use subsume_runtime::sim::simulator::{reset, step, SimState};
-use subsume_runtime::sim::world::World;
+use subsume_runtime::sim::world::{WallContact, World};
 
 const FORWARD: usize = 0;
 const LEFT45: usize = 3;
@@ -330,6 +330,10 @@ fn random_world(seed: u64, obstacles: usize, boxes: usize) -> Option<World> {
         width / 2.0,
         height / 2.0
     );
+    // Half the worlds let the robot slide along walls.
+    if rng.random_bool(0.5) {
+        text.push_str("[contact]\nwalls = \"slide\"\n");
+    }
     for _ in 0..obstacles {
         let (x, y) = (rng.random_range(0.0..width), rng.random_range(0.0..height));
         let (w, h) = (rng.random_range(2.0..40.0f32), rng.random_range(2.0..40.0f32));
@@ -372,7 +376,11 @@ proptest! {
             let before = state.position;
             let outcome = step(&world, &body, &mut state, action);
             let moved = (state.position - before).norm();
-            prop_assert!((moved - outcome.distance).abs() < 1e-3);
+            match world.walls {
+                // A slide bends the path at the wall: the chord is shorter than the path.
+                WallContact::Slide => prop_assert!(moved <= outcome.distance + 1e-3),
+                WallContact::Stop => prop_assert!((moved - outcome.distance).abs() < 1e-3),
+            }
             prop_assert!(action == FORWARD || outcome.distance == 0.0, "a turn moved the robot");
             travelled += f64::from(outcome.distance);
             prop_assert_eq!(state.coverage.covered_cells(), covered + outcome.newly_covered_cells);
@@ -401,4 +409,75 @@ proptest! {
         let cell = world.coverage_cell;
         prop_assert!((state.coverage.covered_area() - covered as f32 * cell * cell).abs() < 1e-2);
     }
+}
+
+/// A robot at (100, 100) heading `degrees` from +x, a wall's face 2 in ahead of its rim at
+/// x = 108 (the wall's normal is +x), and the world's `contact` section.
+fn at_wall(degrees: f32, contact: &str, items: &str) -> (World, RobotBody, SimState) {
+    let body = body();
+    let text = format!(
+        "name = \"wall\"\nunits = \"in\"\ncoverage_cell = 2.0\nbox_size = 12.0\n{contact}\n[arena]\nwidth = 300.0\n\
+         height = 300.0\n[start]\nposition = [100.0, 100.0]\nheading = {degrees}\n\
+         [[obstacles]]\ncenter = [110.0, 150.0]\nsize = [4.0, 200.0]\n{items}"
+    );
+    let world = World::from_toml("wall.toml", &text, &body).unwrap();
+    let state = start(&world, &body);
+    (world, body, state)
+}
+
+#[test]
+fn a_robot_that_meets_a_wall_obliquely_slides_along_it_outside_the_friction_cone() {
+    // 60 degrees from the wall's normal: tan 60 = 1.73 is outside a cone of friction 0.4. The
+    // robot reaches the wall after 2 / cos 60 = 4 in (less the skin), then glides along the face
+    // by sin 60 - 0.4 cos 60 = 0.666 in per inch of the 8 in left.
+    let (world, body, mut state) = at_wall(60.0, "[contact]\nwalls = \"slide\"", "");
+    let outcome = step(&world, &body, &mut state, FORWARD);
+    let (cos, sin) = (60f32.to_radians().cos(), 60f32.to_radians().sin());
+    let reach = 2.0 / cos - SKIN;
+    let glide = (12.0 - reach) * (sin - 0.4 * cos);
+    assert!((state.position.x - (108.0 - 6.0 - SKIN * cos)).abs() < 1e-3, "{:?}", state.position);
+    assert!((state.position.y - (100.0 + reach * sin + glide)).abs() < 1e-3, "{:?}", state.position);
+    assert!((outcome.distance - (reach + glide)).abs() < 1e-3);
+    assert!(!outcome.stuck, "a full slide is no stalled move");
+    // The path bends at the wall: every cell under the second leg is covered.
+    assert!(state.coverage.covered_cells() > 0);
+    // Under the default, `stop`, the same move ends at the wall, STUCK.
+    let (world, body, mut state) = at_wall(60.0, "", "");
+    let outcome = step(&world, &body, &mut state, FORWARD);
+    assert!(outcome.stuck && (outcome.distance - reach).abs() < 1e-3);
+    assert!((state.position.y - (100.0 + reach * sin)).abs() < 1e-3);
+}
+
+#[test]
+fn inside_the_friction_cone_or_with_its_slide_cut_short_the_robot_is_stuck() {
+    // 15 degrees from the normal: tan 15 = 0.27 is inside the cone; the robot stops at the wall.
+    let (world, body, mut state) = at_wall(15.0, "[contact]\nwalls = \"slide\"", "");
+    let outcome = step(&world, &body, &mut state, FORWARD);
+    assert!(outcome.stuck);
+    assert!((outcome.distance - (2.0 / 15f32.to_radians().cos() - SKIN)).abs() < 1e-3);
+    // A post on the wall in the way of the slide cuts it short: STUCK, and clear of the post.
+    let post = "[[obstacles]]\ncenter = [105.0, 113.0]\nsize = [2.0, 2.0]\n";
+    let (world, body, mut state) = at_wall(60.0, "[contact]\nwalls = \"slide\"", post);
+    let outcome = step(&world, &body, &mut state, FORWARD);
+    assert!(outcome.stuck);
+    let post = parry2d::bounding_volume::Aabb::new(Point::new(104.0, 112.0), Point::new(106.0, 114.0));
+    let gap = point_distance(&post, state.position) - 6.0;
+    assert!((0.0..0.1).contains(&gap), "{gap} from the post at {:?}", state.position);
+    assert!(state.position.y > 100.0 + (2.0 / 60f32.to_radians().cos() - SKIN) * 60f32.to_radians().sin() + 1.0);
+    // A box in the way stops the slide too, and is not pushed by it.
+    let boxed = "[[boxes]]\ncenter = [100.0, 120.0]\n";
+    let (world, body, mut state) = at_wall(60.0, "[contact]\nwalls = \"slide\"", boxed);
+    let outcome = step(&world, &body, &mut state, FORWARD);
+    assert!(outcome.stuck && outcome.pushed_box.is_none());
+    assert_eq!(state.boxes.centers()[0], Point::new(100.0, 120.0));
+    // `friction` under `carried` is still refused, and `walls` takes only its two words.
+    let refused = |contact: &str| {
+        let text = format!(
+            "name = \"w\"\nunits = \"in\"\ncoverage_cell = 2.0\nbox_size = 12.0\n{contact}\n[arena]\nwidth = 100.0\n\
+             height = 100.0\n[start]\nposition = [50.0, 50.0]\nheading = 0.0\n"
+        );
+        World::from_toml("w.toml", &text, &body).unwrap_err().to_string()
+    };
+    assert!(refused("[contact]\nwalls = \"glide\"").contains("contact.walls"));
+    assert!(refused("[contact]\nmodel = \"carried\"\nfriction = 0.3").contains("contact.friction"));
 }

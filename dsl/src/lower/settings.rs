@@ -4,7 +4,7 @@
 
 use crate::ast::{self, Name, Value};
 use crate::diagnostic::{Code, Diagnostic};
-use crate::plan::{Generalize, LearnerSettings, Method, Percolate, Spread, TableStorage};
+use crate::plan::{Generalize, LearnerSettings, Method, Percolate, Spread, TableStorage, Ties};
 use crate::robot::RobotProfile;
 use crate::source::Span;
 use crate::suggest::did_you_mean;
@@ -21,6 +21,7 @@ pub(crate) enum LearnerSetting {
     Table(TableStorage),
     Spread(Spread),
     Percolate(Percolate),
+    Ties(Ties),
 }
 
 type ReadField = for<'a, 'b> fn(&mut SettingReader<'a>, &'b Value) -> Option<LearnerSetting>;
@@ -36,6 +37,7 @@ const LEARNER_FIELDS: &[(&str, ReadField)] = &[
     ("table", |reader, value| reader.table(value).map(LearnerSetting::Table)),
     ("spread", |reader, value| reader.spread(value).map(LearnerSetting::Spread)),
     ("percolate", |reader, value| reader.percolate(value).map(LearnerSetting::Percolate)),
+    ("ties", |reader, value| reader.ties(value).map(LearnerSetting::Ties)),
 ];
 
 /// What a learner field means, the values it takes and its default: what editors show on
@@ -96,9 +98,15 @@ pub const LEARNER_FIELD_DOCS: &[LearnerFieldDoc] = &[
     },
     LearnerFieldDoc {
         name: "percolate",
-        meaning: "whose earlier moves percolation reaches: the behavior's own, or across behaviors",
-        values: &["own", "across"],
+        meaning: "whose earlier moves percolation reaches: the behavior's own, or across behaviors (the error, or the reward itself)",
+        values: &["own", "across", "reward"],
         default: "own",
+    },
+    LearnerFieldDoc {
+        name: "ties",
+        meaning: "how the greedy action breaks ties: forward on an unseen row and the first largest value, or at random among the largest",
+        values: &["forward", "random"],
+        default: "forward",
     },
 ];
 
@@ -114,6 +122,7 @@ impl LearnerSetting {
             LearnerSetting::Table(table) => settings.table = *table,
             LearnerSetting::Spread(spread) => settings.spread = *spread,
             LearnerSetting::Percolate(percolate) => settings.percolate = *percolate,
+            LearnerSetting::Ties(ties) => settings.ties = *ties,
         }
     }
 }
@@ -448,10 +457,17 @@ impl<'a> SettingReader<'a> {
     }
 
     fn percolate(&mut self, value: &Value) -> Option<Percolate> {
-        let choices = [("own", Percolate::Own), ("across", Percolate::Across)];
-        let hint =
-            "choices: `own` (the behavior's own earlier moves), `across` (the robot's, whichever behavior made them)";
+        let choices = [("own", Percolate::Own), ("across", Percolate::Across), ("reward", Percolate::Reward)];
+        let hint = "choices: `own` (the behavior's own earlier moves), `across` (the update's error to the robot's \
+                    earlier moves, whichever behavior made them), `reward` (the reward itself, likewise)";
         self.word_choice(value, &choices, "percolation", hint)
+    }
+
+    fn ties(&mut self, value: &Value) -> Option<Ties> {
+        let choices = [("forward", Ties::Forward), ("random", Ties::Random)];
+        let hint = "choices: `forward` (forward on an unseen row, else the first largest value), `random` (at \
+                    random among the largest values)";
+        self.word_choice(value, &choices, "tie rule", hint)
     }
 
     /// A setting whose value is one word out of a few; anything else is reported with the

@@ -6,8 +6,9 @@
 use crate::learn::clustering::{Cluster, Clustering};
 use crate::learn::codec::StateCodec;
 use crate::learn::table::{QTable, Row, MAX_ACTIONS};
+use rand::Rng;
 use serde::{Deserialize, Serialize};
-use subsume_dsl::plan::{Generalize, LearnerSettings, Method, Percolate, Spread, TableStorage};
+use subsume_dsl::plan::{Generalize, LearnerSettings, Method, Percolate, Spread, TableStorage, Ties};
 
 /// One move of a behavior: state, action, reward, next state (raw percept bits).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -221,14 +222,31 @@ impl Learner {
         }
     }
 
-    /// The greedy action; `forward` when the row is all zero (never seen), as in [M97].
+    /// The greedy action; under `ties = forward`, `forward` when the row is all zero (never
+    /// seen), as in [M97], and the first largest value otherwise; under `ties = random`, one of
+    /// the largest values drawn from `rng` (which nothing else draws from here).
     /// `dense_key` is the state's dense key.
-    pub(crate) fn greedy(&self, codec: &StateCodec, state: u32, dense_key: Option<u32>, forward: usize) -> usize {
-        match &self.model {
-            Model::Table { table, keying } => key_given(codec, keying, state, dense_key)
+    pub(crate) fn greedy<R: Rng>(
+        &self,
+        codec: &StateCodec,
+        state: u32,
+        dense_key: Option<u32>,
+        forward: usize,
+        rng: &mut R,
+    ) -> usize {
+        match (&self.model, self.settings.ties) {
+            (Model::Table { table, keying }, Ties::Forward) => key_given(codec, keying, state, dense_key)
                 .and_then(|key| table.stored_row(key))
                 .map_or(forward, |row| greedy_in(row, forward)),
-            Model::Clusters(clusters) => greedy_in(&clusters.values(state)[..self.actions], forward),
+            (Model::Clusters(clusters), Ties::Forward) => greedy_in(&clusters.values(state)[..self.actions], forward),
+            (Model::Table { table, keying }, Ties::Random) => {
+                let row = key_given(codec, keying, state, dense_key).and_then(|key| table.stored_row(key));
+                let zeros = [0.0; MAX_ACTIONS];
+                random_among_largest(row.unwrap_or(&zeros[..self.actions]), rng)
+            }
+            (Model::Clusters(clusters), Ties::Random) => {
+                random_among_largest(&clusters.values(state)[..self.actions], rng)
+            }
         }
     }
 
@@ -236,8 +254,9 @@ impl Learner {
     /// = own`, percolation of the new values back over the behavior's previous `backup` moves
     /// (each replayed as a plain one-step update, newest first, so a reward reaches `backup`
     /// moves into the past). Under `percolate = across` with a backup depth, returns the
-    /// update's temporal-difference error, which the agent carries to other behaviors' moves;
-    /// otherwise `None`, and the error is not computed (it costs a lookup every step).
+    /// update's temporal-difference error, under `percolate = reward` the move's reward, which
+    /// the agent carries to other behaviors' moves; otherwise `None`, and the error is not
+    /// computed (it costs a lookup every step).
     pub(crate) fn learn(&mut self, codec: &StateCodec, transition: Transition, dense: DenseKeys) -> Option<f32> {
         let (beta, gamma) = (self.settings.beta as f32, self.settings.gamma as f32);
         // Table keys are found once per move and kept with it for the percolation replays.
@@ -250,8 +269,12 @@ impl Learner {
             Model::Clusters(_) => Keyed { transition, state_key: None, next_key: None },
         };
         let depth = self.settings.backup as usize;
-        let across = depth > 0 && self.settings.percolate == Percolate::Across;
-        let error = across.then(|| self.target(&keyed, gamma) - self.value(codec, &keyed));
+        let error = match self.settings.percolate {
+            _ if depth == 0 => None,
+            Percolate::Own => None,
+            Percolate::Across => Some(self.target(&keyed, gamma) - self.value(codec, &keyed)),
+            Percolate::Reward => Some(transition.reward),
+        };
         self.update(codec, keyed, beta, gamma, true);
         if depth > 0 && self.settings.percolate == Percolate::Own {
             for back in 0..self.recent.len {
@@ -365,6 +388,14 @@ const SPREAD_BATCH: usize = 32;
 
 /// The first action of greatest value, or `forward` when every value is zero (a row never
 /// seen).
+/// One of the largest values of `row`, uniformly.
+fn random_among_largest<R: Rng>(row: &[f32], rng: &mut R) -> usize {
+    let largest = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let tied = row.iter().filter(|value| **value == largest).count();
+    let pick = if tied > 1 { rng.random_range(0..tied) } else { 0 };
+    row.iter().enumerate().filter(|(_, value)| **value == largest).nth(pick).map_or(0, |(action, _)| action)
+}
+
 fn greedy_in(row: &[f32], forward: usize) -> usize {
     if row.iter().all(|value| *value == 0.0) {
         return forward;
@@ -468,9 +499,53 @@ mod tests {
         learn(&mut learner, &codec, Transition { state: 0, action: 0, reward: -1.0, next: t });
         assert!((learner.values(&codec, 0)[0] - 0.175).abs() < 1e-6);
         assert_eq!(learner.entries_changed(), 3);
-        assert_eq!(learner.greedy(&codec, s, codec.dense_key(s), 0), 0);
-        assert_eq!(learner.greedy(&codec, 1 << 4, codec.dense_key(1 << 4), 0), 0, "an unseen state picks forward");
-        assert_eq!(learner.greedy(&codec, t, codec.dense_key(t), 0), 1);
+        let rng = &mut rand_pcg::Pcg64Mcg::new(1);
+        assert_eq!(learner.greedy(&codec, s, codec.dense_key(s), 0, rng), 0);
+        assert_eq!(learner.greedy(&codec, 1 << 4, codec.dense_key(1 << 4), 0, rng), 0, "an unseen state picks forward");
+        assert_eq!(learner.greedy(&codec, t, codec.dense_key(t), 0, rng), 1);
+    }
+
+    #[test]
+    fn ties_go_forward_or_are_drawn_among_the_largest_values() {
+        let codec = codec();
+        let (seen, unseen) = (1 << 6, 1 << 4);
+        let picks = |ties: Ties| {
+            let mut learner = Learner::new(&LearnerSettings { ties, ..settings(Generalize::None, 0) }, &codec, 5);
+            // Actions 1 and 3 of `seen` tie at 0.5; the others stay 0.
+            learn(&mut learner, &codec, Transition { state: seen, action: 1, reward: 1.0, next: 0 });
+            learn(&mut learner, &codec, Transition { state: seen, action: 3, reward: 1.0, next: 0 });
+            assert_eq!(learner.values(&codec, seen)[1], learner.values(&codec, seen)[3]);
+            let rng = &mut rand_pcg::Pcg64Mcg::new(7);
+            let mut counts = [[0u32; 5]; 2];
+            for _ in 0..2000 {
+                counts[0][learner.greedy(&codec, seen, codec.dense_key(seen), 0, rng)] += 1;
+                counts[1][learner.greedy(&codec, unseen, codec.dense_key(unseen), 0, rng)] += 1;
+            }
+            counts
+        };
+        // `forward`: the first of the tied values, and forward on a row never seen.
+        assert_eq!(picks(Ties::Forward), [[0, 2000, 0, 0, 0], [2000, 0, 0, 0, 0]]);
+        // `random`: only the tied actions, about half each; every action on a row never seen.
+        let [seen_counts, unseen_counts] = picks(Ties::Random);
+        assert_eq!(seen_counts[0] + seen_counts[2] + seen_counts[4], 0, "{seen_counts:?}");
+        assert!(seen_counts[1].abs_diff(1000) < 100 && seen_counts[3].abs_diff(1000) < 100, "{seen_counts:?}");
+        assert!(unseen_counts.iter().all(|count| count.abs_diff(400) < 80), "{unseen_counts:?}");
+    }
+
+    #[test]
+    fn percolating_the_reward_hands_on_the_reward_and_the_error_form_its_error() {
+        let codec = codec();
+        let (s, t) = (1 << 6, 1 << 16);
+        let with = |percolate: Percolate| {
+            let mut learner = Learner::new(&LearnerSettings { percolate, ..settings(Generalize::None, 5) }, &codec, 5);
+            // A first update makes Q(s, 0) = 1.5, so that the second's error (-3 + 0 - 1.5) and
+            // its reward (-3) differ.
+            learn(&mut learner, &codec, Transition { state: s, action: 0, reward: 3.0, next: t });
+            learn(&mut learner, &codec, Transition { state: s, action: 0, reward: -3.0, next: t })
+        };
+        assert_eq!(with(Percolate::Own), None);
+        assert_eq!(with(Percolate::Across), Some(-3.0 - 1.5));
+        assert_eq!(with(Percolate::Reward), Some(-3.0));
     }
 
     #[test]

@@ -137,7 +137,7 @@ impl Agent {
             actions,
             without_forward: 0,
             recent: RobotMoves::new(plan.behaviors.iter().any(|behavior| {
-                matches!(&behavior.control, Control::Learned(settings) if settings.percolate == Percolate::Across)
+                matches!(&behavior.control, Control::Learned(settings) if settings.percolate != Percolate::Own)
             })),
         }
     }
@@ -210,8 +210,9 @@ impl Agent {
         reward
     }
 
-    /// `percolate = across`: the latest update's error reaches the robot's previous `depth`
-    /// moves, discounted by `gamma` per move back, in the table of whichever behavior made each.
+    /// `percolate = across` (or `reward`): the latest update's error (or reward) reaches the
+    /// robot's previous `depth` moves, discounted by `gamma` per move back, in the table of
+    /// whichever behavior made each.
     fn percolate_across(&mut self, error: f32, beta: f32, gamma: f32, depth: usize) {
         let mut discount = 1.0f32;
         for k in 0..self.recent.len.min(depth) {
@@ -237,7 +238,7 @@ impl Agent {
                 if explore > 0.0 && rng.random::<f64>() < explore {
                     rng.random_range(0..self.actions)
                 } else {
-                    learner.greedy(&self.codec, moment.now, now_key, self.forward)
+                    learner.greedy(&self.codec, moment.now, now_key, self.forward, rng)
                 }
             }
             Controller::Random => rng.random_range(0..self.actions),

@@ -137,7 +137,7 @@ pub const ROBOT_MEASURES: &[MeasureInfo] = &[
         "moves",
         HigherIsBetter,
         Range::Count,
-        "Moves that displaced a box ([MC91] Table 2).",
+        "Moves that displaced a box by 0.1 in or more ([MC91] Table 2: actually pushing it).",
     ),
     info(
         "box_pushing_steps_sensed",

@@ -16,6 +16,15 @@ use crate::sim::seeding::{agent_rng, trial_start_rng};
 use crate::sim::simulator::{reset, step, SimState};
 use crate::sim::world::World;
 
+/// The least Manhattan distance a box must move in one step for the step to count as a
+/// box-pushing step ([MC91] Table 2: "the number of steps during which the robot was actually
+/// pushing a box"). chosen: 0.1 in, under a hundredth of the 12 in forward step and ten times
+/// the 0.01 in skin kept between resting surfaces. A box pressed obliquely into a wall creeps
+/// along it by less than that, and nobody watching would call it pushed: of 3,760 pushes of
+/// obelix3 and obelix6 on the three maps (8 seeds each), 7.3% moved a box less than 0.01 in and
+/// 8.9% less than 0.1 in. Such a creep still counts towards the distance boxes were pushed.
+pub(crate) const PUSH_STEP_LEAST_IN: f32 = 0.1;
+
 pub(crate) fn run_trials(
     experiment: &Experiment,
     world: &World,
@@ -87,7 +96,7 @@ pub(crate) fn run_trials(
                 robot.box_pushing_steps_sensed += 1;
             }
             if let Some((pushed, distance)) = outcome.pushed_box {
-                robot.box_pushing_steps += 1;
+                robot.box_pushing_steps += u64::from(distance >= PUSH_STEP_LEAST_IN);
                 robot.box_distance_in += f64::from(distance);
                 if let Some(trial_trace) = trial_trace.as_mut() {
                     let center = sim.boxes.centers()[pushed];

@@ -39,6 +39,13 @@ impl CoverageGrid {
     /// returns how many of them were not marked before.
     pub(crate) fn sweep(&mut self, from: Point, to: Point, radius: f32) -> u32 {
         self.newly.clear();
+        self.sweep_on(from, to, radius)
+    }
+
+    /// As [`CoverageGrid::sweep`], adding to the cells the latest sweep marked rather than
+    /// starting a new list: the second leg of a path that bends (a slide along a wall).
+    pub(crate) fn sweep_on(&mut self, from: Point, to: Point, radius: f32) -> u32 {
+        let before = self.newly.len();
         let (low_x, high_x) = (from.x.min(to.x) - radius, from.x.max(to.x) + radius);
         let (low_y, high_y) = (from.y.min(to.y) - radius, from.y.max(to.y) + radius);
         let first_column = grid_cell(low_x, self.cell, self.columns);
@@ -69,7 +76,7 @@ impl CoverageGrid {
                 }
             }
         }
-        self.newly.len() as u32
+        (self.newly.len() - before) as u32
     }
 
     /// Whether every cell from index `first` to `last` (inclusive) is marked: the first and last

@@ -8,7 +8,7 @@
 
 use crate::sim::boxes::Boxes;
 use crate::sim::geometry::{contact_normal, disk_sweep, point_distance, rectangle_sweep, Point, Vector};
-use crate::sim::world::{BoxContact, World};
+use crate::sim::world::{BoxContact, WallContact, World};
 
 /// Gap kept between surfaces that stop against each other, so that float rounding can never
 /// make them overlap. A hundredth of an inch is far below anything a sensor resolves.
@@ -29,6 +29,9 @@ pub(crate) struct ForwardMove {
     pub(crate) touched_box: Option<usize>,
     /// How the pushed box moved (zero if it did not).
     pub(crate) box_shift: Vector,
+    /// Where the robot met a wall it then slid along (`walls = "slide"`): its path bends
+    /// there.
+    pub(crate) corner: Option<Point>,
 }
 
 /// The way a box moves per unit of the robot's further advance, once the robot touches it at
@@ -71,6 +74,8 @@ pub(crate) fn forward(
 ) -> ForwardMove {
     let start = *position;
     let mut free = length;
+    // The static that stops the move first, if a static does.
+    let mut blocker: Option<usize> = None;
     // Only statics that meet the box around the swept disk can stop it.
     let end = start + unit * length;
     let swept = parry2d::bounding_volume::Aabb::new(
@@ -87,7 +92,10 @@ pub(crate) fn forward(
             continue;
         }
         if let Some(t) = disk_sweep(shape, start, unit, radius, length) {
-            free = free.min((t - SKIN).max(0.0));
+            let stop = (t - SKIN).max(0.0);
+            if stop < free {
+                (free, blocker) = (stop, Some(*index as usize));
+            }
         }
     }
     // The first box the disk meets is the one it may push (ties go to the lower index, the
@@ -116,8 +124,9 @@ pub(crate) fn forward(
             }
         }
     });
-    if other_contact.is_finite() {
-        free = free.min((other_contact - SKIN).max(0.0));
+    if other_contact.is_finite() && (other_contact - SKIN).max(0.0) < free {
+        // A box the robot cannot push stops it first: nothing to slide along.
+        (free, blocker) = ((other_contact - SKIN).max(0.0), None);
     }
     let mut result = ForwardMove::default();
     let advance = match first_box {
@@ -182,5 +191,63 @@ pub(crate) fn forward(
     *position = start + unit * advance;
     result.advance = advance;
     result.blocked = advance < length - 1e-3;
+    if let (WallContact::Slide, Some(wall), true, None) = (world.walls, blocker, result.blocked, result.touched_box) {
+        if let Some(slid) = slide_along(world, radius, *position, unit, boxes, &world.statics[wall], length - advance) {
+            result.corner = Some(*position);
+            *position += slid.shift;
+            result.advance += slid.shift.norm();
+            result.blocked = slid.cut_short;
+        }
+    }
     result
+}
+
+/// A slide along a wall: how the robot moved, and whether something cut the slide short.
+struct Slide {
+    shift: Vector,
+    cut_short: bool,
+}
+
+/// `walls = "slide"`: the robot, stopped at `contact` against `wall` with `left` inches of its
+/// step to go along `unit`, slides along the wall's face under Coulomb friction, as a pushed box
+/// slides along the robot ([`box_motion`]): inside the friction cone around the face's normal
+/// it does not slide (`None`); outside it, it goes along the face by `sin - friction x cos` of
+/// the angle from the normal per inch left, stopping short of any other static or box (it
+/// pushes nothing while sliding).
+fn slide_along(
+    world: &World,
+    radius: f32,
+    contact: Point,
+    unit: Vector,
+    boxes: &Boxes,
+    wall: &parry2d::bounding_volume::Aabb,
+    left: f32,
+) -> Option<Slide> {
+    let normal = contact_normal(wall, contact, radius, 2.0 * SKIN)?;
+    let into = unit.dot(&normal);
+    let tangent = unit - normal * into;
+    let sideways = tangent.norm();
+    let glide = sideways - world.wall_friction * into;
+    if into <= 0.0 || glide <= 0.0 || sideways <= 0.0 {
+        return None;
+    }
+    let along = tangent / sideways;
+    let wanted = left * glide;
+    let mut free = wanted;
+    // The wall itself is among them: moving along its face, or away from its corner, the disk
+    // never enters it.
+    for index in world.index.near(contact) {
+        if let Some(t) = disk_sweep(&world.statics[*index as usize], contact, along, radius, wanted) {
+            free = free.min((t - SKIN).max(0.0));
+        }
+    }
+    boxes.near(contact, radius + wanted + world.box_size / 2.0 + 1.0, |_, center| {
+        if let Some(t) = disk_sweep(&world.box_shape(center), contact, along, radius, wanted) {
+            free = free.min((t - SKIN).max(0.0));
+        }
+    });
+    if free < SHORTEST_MOVE {
+        return None;
+    }
+    Some(Slide { shift: along * free, cut_short: free < wanted - 1e-3 })
 }

@@ -108,7 +108,14 @@ pub fn step(world: &World, body: &RobotBody, state: &mut SimState, action: usize
                 outcome.pushed_box = Some((pushed, moved.box_shift.x.abs() + moved.box_shift.y.abs()));
             }
             if outcome.moved {
-                outcome.newly_covered_cells = state.coverage.sweep(from, state.position, world.coverage_radius);
+                outcome.newly_covered_cells = match moved.corner {
+                    // A slide along a wall: the path bends at the wall.
+                    Some(corner) => {
+                        let first = state.coverage.sweep(from, corner, world.coverage_radius);
+                        first + state.coverage.sweep_on(corner, state.position, world.coverage_radius)
+                    }
+                    None => state.coverage.sweep(from, state.position, world.coverage_radius),
+                };
             } else {
                 state.coverage.forget_latest();
             }

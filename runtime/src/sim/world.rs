@@ -122,13 +122,35 @@ pub(crate) struct StartCornerFile {
     pub obstacles: u32,
 }
 
-/// The `[contact]` section: `model = "slip" | "carried"`, and `friction` for `slip`.
+/// The `[contact]` section: `model = "slip" | "carried"` (`slip` when absent), `friction` for
+/// `slip`, and `walls = "stop" | "slide"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ContactFile {
-    pub model: ContactModelWord,
+    #[serde(default)]
+    pub model: Option<ContactModelWord>,
     #[serde(default)]
     pub friction: Option<f64>,
+    #[serde(default)]
+    pub walls: Option<WallContact>,
+}
+
+/// What the robot does when a forward move meets a wall or an obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WallContact {
+    /// It stops at the contact, and the move is blocked (STUCK).
+    ///
+    /// chosen: the default. [MC91]: "it is very likely that it will bump into walls and other
+    /// immovable obstacles and become stalled or wedged", and STUCK is the motor current of a
+    /// stalled forward move; neither paper has the robot glide along what it meets.
+    #[default]
+    Stop,
+    /// It slides along the face, under the same Coulomb contact as a box (the world's friction
+    /// between bumper and surface): met inside the friction cone it stops (STUCK, as `stop`);
+    /// outside it, it goes on along the face by `sin - friction x cos` of the angle from the
+    /// face's normal per inch of the step left, and is STUCK only if that slide is cut short.
+    Slide,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -242,6 +264,10 @@ pub struct World {
     pub coverage_radius: f32,
     /// How pushed boxes move.
     pub contact: BoxContact,
+    /// What the robot does at a wall or obstacle it meets obliquely.
+    pub walls: WallContact,
+    /// The friction between the robot's bumper and a wall, for `walls = "slide"`.
+    pub wall_friction: f32,
     /// The generator of a layout drawn for every run seed; `None` when the layout is fixed
     /// (listed, or generated once from the file's own seed).
     pub per_run_layout: Option<Generator>,
@@ -300,12 +326,16 @@ impl World {
             // `carried` contact is never lost and ALIGN is dead (0.02% of moves). [MC91]'s boxes
             // also slip off a robot that does not push through their centre; [M97]'s boxes only
             // translate, so the box translates here.
-            None => Some(BoxContact::Slip { friction: DEFAULT_FRICTION as f32 }),
-            Some(ContactFile { model: ContactModelWord::Carried, friction: None }) => Some(BoxContact::Carried),
-            Some(ContactFile { model: ContactModelWord::Carried, friction: Some(_) }) => check
+            None | Some(ContactFile { model: None | Some(ContactModelWord::Slip), friction: None, .. }) => {
+                Some(BoxContact::Slip { friction: DEFAULT_FRICTION as f32 })
+            }
+            Some(ContactFile { model: Some(ContactModelWord::Carried), friction: None, .. }) => {
+                Some(BoxContact::Carried)
+            }
+            Some(ContactFile { model: Some(ContactModelWord::Carried), friction: Some(_), .. }) => check
                 .fail("contact.friction", "friction applies to `model = \"slip\"` only; remove it or choose `slip`"),
-            Some(ContactFile { model: ContactModelWord::Slip, friction }) => {
-                let friction = friction.unwrap_or(DEFAULT_FRICTION);
+            Some(ContactFile { model: None | Some(ContactModelWord::Slip), friction: Some(friction), .. }) => {
+                let friction = *friction;
                 if friction.is_finite() && (0.0..=100.0).contains(&friction) {
                     Some(BoxContact::Slip { friction: friction as f32 })
                 } else {
@@ -316,6 +346,10 @@ impl World {
                 }
             }
         };
+        let walls = world.contact.as_ref().and_then(|contact| contact.walls).unwrap_or_default();
+        // The same bumper against a wall as against a box (checked above where it is given).
+        let wall_friction =
+            world.contact.as_ref().and_then(|contact| contact.friction).unwrap_or(DEFAULT_FRICTION) as f32;
         let obstacles: Vec<Option<Aabb>> = world
             .obstacles
             .iter()
@@ -466,6 +500,8 @@ impl World {
             coverage_cell,
             coverage_radius,
             contact,
+            walls,
+            wall_friction,
             per_run_layout,
             influence: body.influence(box_size),
             robot_radius: body.radius,
