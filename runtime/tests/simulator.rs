@@ -193,7 +193,8 @@ fn push_at(degrees: f32, contact: &str) -> (World, RobotBody, SimState) {
 #[test]
 fn inside_the_friction_cone_the_box_sticks_and_moves_with_the_robot() {
     // tan(10 deg) = 0.18 is inside a cone of friction 0.4: the box goes where the robot goes.
-    let (world, body, mut state) = push_at(10.0, "[contact]\nmodel = \"slip\"\nfriction = 0.4");
+    // Without the drift of an off-centre push, which the contact's cone alone does not give.
+    let (world, body, mut state) = push_at(10.0, "[contact]\nmodel = \"slip\"\nfriction = 0.4\noff_centre = \"none\"");
     let start_box = state.boxes.centers()[0];
     let outcome = step(&world, &body, &mut state, FORWARD);
     let heading = direction(10f32.to_radians());
@@ -211,7 +212,7 @@ fn outside_the_friction_cone_the_robot_slides_along_the_face() {
     // tan(40 deg) = 0.84 is outside a cone of friction 0.4: per inch of the robot's advance the
     // box moves cos(40 deg) = 0.766 in along the normal (+x) and 0.4 x 0.766 = 0.306 in along
     // the face, the way the robot slides.
-    let (world, body, mut state) = push_at(40.0, "[contact]\nmodel = \"slip\"\nfriction = 0.4");
+    let (world, body, mut state) = push_at(40.0, "[contact]\nmodel = \"slip\"\nfriction = 0.4\noff_centre = \"none\"");
     let start_box = state.boxes.centers()[0];
     let outcome = step(&world, &body, &mut state, FORWARD);
     let along = 40f32.to_radians().cos();
@@ -249,31 +250,38 @@ fn a_slipping_robot_loses_the_box() {
 #[test]
 fn pressing_a_box_against_a_wall_pushes_nothing() {
     let body = body();
-    for degrees in [0.0f32, 3.0, 11.0, 17.5, 23.0, 31.0, 38.0] {
-        let heading = degrees.to_radians();
-        let ahead = Point::new(60.0, 100.0) + direction(heading) * 20.0;
-        let text = format!(
-            "name = \"wall\"\nunits = \"in\"\ncoverage_cell = 2.0\nbox_size = 12.0\n[arena]\nwidth = 200.0\n\
+    // With the drift of an off-centre push the box may leave the robot's path before the wall;
+    // without it, it is pressed against the wall at every angle. Pinned, it never creeps.
+    for (contact, presses) in [("[contact]\noff_centre = \"none\"\n", true), ("", false)] {
+        for degrees in [0.0f32, 3.0, 11.0, 17.5, 23.0, 31.0, 38.0] {
+            let heading = degrees.to_radians();
+            let ahead = Point::new(60.0, 100.0) + direction(heading) * 20.0;
+            let text = format!(
+            "name = \"wall\"\nunits = \"in\"\ncoverage_cell = 2.0\nbox_size = 12.0\n{contact}[arena]\nwidth = 200.0\n\
              height = 200.0\n[start]\nposition = [60.0, 100.0]\nheading = {degrees}\n[[boxes]]\ncenter = [{}, {}]\n\
              [[obstacles]]\ncenter = [150.0, 100.0]\nsize = [4.0, 190.0]\n",
             ahead.x, ahead.y
         );
-        let world = World::from_toml("wall.toml", &text, &body).unwrap();
-        let mut state = start(&world, &body);
-        let mut pressing = 0;
-        for _ in 0..400 {
-            let before = state.boxes.centers()[0];
-            let outcome = step(&world, &body, &mut state, FORWARD);
-            if outcome.stuck && outcome.touched_box == Some(0) {
-                pressing += 1;
-                // Once the box is pinned, nothing moves and nothing is pushed.
-                if pressing > 1 {
-                    assert_eq!(state.boxes.centers()[0], before, "at {degrees} degrees the pinned box crept");
-                    assert_eq!(outcome.pushed_box, None, "at {degrees} degrees a press counted as a push");
+            let world = World::from_toml("wall.toml", &text, &body).unwrap();
+            let mut state = start(&world, &body);
+            let mut pressing = 0;
+            for _ in 0..400 {
+                let before = state.boxes.centers()[0];
+                let outcome = step(&world, &body, &mut state, FORWARD);
+                if outcome.stuck && outcome.touched_box == Some(0) {
+                    pressing += 1;
+                    // Once the box is pinned, nothing moves and nothing is pushed.
+                    if pressing > 1 {
+                        assert_eq!(state.boxes.centers()[0], before, "at {degrees} degrees the pinned box crept");
+                        assert_eq!(outcome.pushed_box, None, "at {degrees} degrees a press counted as a push");
+                    }
                 }
             }
+            assert!(
+                !presses || pressing > 100,
+                "at {degrees} degrees the robot never pressed the box against the wall"
+            );
         }
-        assert!(pressing > 100, "at {degrees} degrees the robot never pressed the box against the wall");
     }
 }
 
@@ -480,4 +488,44 @@ fn inside_the_friction_cone_or_with_its_slide_cut_short_the_robot_is_stuck() {
     };
     assert!(refused("[contact]\nwalls = \"glide\"").contains("contact.walls"));
     assert!(refused("[contact]\nmodel = \"carried\"\nfriction = 0.3").contains("contact.friction"));
+}
+
+#[test]
+fn a_box_pushed_off_its_centre_drifts_away_from_the_side_pushed() {
+    // The robot's centre 3 in below the box's: the push is 3 in off the middle of the box's
+    // left face. A uniform 12 in square has c = 0.3826 x 12 in; its centre moves sideways by
+    // 3 x 6 / (c^2 + 6^2) = 0.315 in per inch pushed, upwards, away from the robot's side.
+    let body = body();
+    let text = |contact: &str| {
+        format!(
+            "name = \"drift\"\nunits = \"in\"\ncoverage_cell = 2.0\nbox_size = 12.0\n{contact}\n[arena]\nwidth = 300.0\n\
+             height = 300.0\n[start]\nposition = [100.0, 100.0]\nheading = 0.0\n[[boxes]]\ncenter = [112.5, 103.0]\n"
+        )
+    };
+    let pushed = |contact: &str| {
+        let world = World::from_toml("drift.toml", &text(contact), &body).unwrap();
+        let mut state = start(&world, &body);
+        let outcome = step(&world, &body, &mut state, FORWARD);
+        assert!(outcome.pushed_box.is_some());
+        state.boxes.centers()[0] - Point::new(112.5, 103.0)
+    };
+    let further = 12.0 - (0.5 - SKIN);
+    let c = 12.0 * 0.382_597_9f32;
+    let ratio = 3.0 * 6.0 / (c * c + 36.0);
+    let moved = pushed("");
+    assert!((moved.x - further).abs() < 1e-3 && (moved.y - ratio * further).abs() < 1e-3, "{moved:?}");
+    // From above the middle it drifts the other way; through the middle, or with the reading
+    // `no-drift`, not at all.
+    let world = World::from_toml("drift.toml", &text("").replace("103.0]", "97.0]"), &body).unwrap();
+    let mut state = start(&world, &body);
+    step(&world, &body, &mut state, FORWARD);
+    assert!((state.boxes.centers()[0].y - (97.0 - ratio * further)).abs() < 1e-3);
+    let moved = pushed("[contact]\noff_centre = \"none\"");
+    assert!((moved.x - further).abs() < 1e-3 && moved.y == 0.0, "{moved:?}");
+    // Far off the middle the contact slides: the drift is the friction's, 0.4 in per inch.
+    let world = World::from_toml("drift.toml", &text("").replace("103.0]", "105.5]"), &body).unwrap();
+    let mut state = start(&world, &body);
+    step(&world, &body, &mut state, FORWARD);
+    let drifted = state.boxes.centers()[0].y - 105.5;
+    assert!(drifted > 0.0 && drifted <= 0.4 * further + 1e-3, "{drifted}");
 }

@@ -285,6 +285,7 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
                         // ab states no claim; the verdict is the finding.
                         expect: Expectation::Equivalent,
                         margin: None,
+                        unreproducible: None,
                     });
                 }
             }
@@ -303,6 +304,7 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
             bars: Vec::new(),
             trajectories: Vec::new(),
             min_seeds: arguments.min_seeds,
+            notes: Vec::new(),
         });
     }
     let jobs: Vec<(usize, u64)> =

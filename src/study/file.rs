@@ -38,6 +38,18 @@ struct StudyFile {
     /// The least paired seeds for a verdict (default 10).
     #[serde(default)]
     min_seeds: Option<usize>,
+    /// Why some published figures or claims cannot be reproduced as published, each named
+    /// once and cited by those it concerns.
+    #[serde(default)]
+    notes: Vec<NoteFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NoteFile {
+    id: Spanned<String>,
+    title: String,
+    text: String,
 }
 
 #[derive(Debug, Deserialize)]
@@ -69,6 +81,9 @@ struct FigureFile {
     /// `false` for a published figure that the published definitions cannot produce.
     #[serde(default = "yes")]
     reproducible: bool,
+    /// The note that says why the published figure cannot be reproduced as published.
+    #[serde(default)]
+    unreproducible: Option<Spanned<String>>,
 }
 
 fn yes() -> bool {
@@ -98,6 +113,10 @@ struct ComparisonFile {
     /// The equivalence margin, in the measure's unit; a tenth of B's mean when absent.
     #[serde(default)]
     margin: Option<f64>,
+    /// The note that says why the claim cannot be reproduced as published: its verdict is
+    /// shown, and not counted for or against the reproduction.
+    #[serde(default)]
+    unreproducible: Option<Spanned<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -208,6 +227,15 @@ pub struct Study {
     pub trajectories: Vec<usize>,
     /// The least paired seeds for a verdict.
     pub min_seeds: usize,
+    pub notes: Vec<Note>,
+}
+
+/// Why published figures or claims cannot be reproduced as published, cited by id.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Note {
+    pub id: String,
+    pub title: String,
+    pub text: String,
 }
 
 /// One experiment of a study: a checked run setup under the study's name for it.
@@ -232,6 +260,9 @@ pub struct Figure {
     /// a reward table without a zero case): shown, never compared.
     #[serde(default = "yes", skip_serializing_if = "is_true")]
     pub reproducible: bool,
+    /// The study note on why the figure cannot be reproduced as published.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unreproducible: Option<String>,
 }
 
 fn is_true(value: &bool) -> bool {
@@ -258,6 +289,9 @@ pub struct Comparison {
     /// The equivalence margin stated for this claim, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub margin: Option<f64>,
+    /// The study note on why the claim cannot be reproduced as published.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unreproducible: Option<String>,
 }
 
 impl Comparison {
@@ -438,6 +472,27 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
             ));
         }
     };
+    let mut notes: Vec<Note> = Vec::new();
+    for note in &parsed.notes {
+        if notes.iter().any(|earlier| earlier.id == *note.id.get_ref()) {
+            problems.push(problem_at(&note.id, format!("note `{}` is defined twice", note.id.get_ref())));
+        }
+        notes.push(Note {
+            id: note.id.get_ref().clone(),
+            title: note.title.clone(),
+            text: note.text.trim().to_string(),
+        });
+    }
+    let note_ids: Vec<String> = notes.iter().map(|note| note.id.clone()).collect();
+    let cited_note = |cited: &Option<Spanned<String>>, problems: &mut Vec<FieldProblem>| {
+        let cited = cited.as_ref()?;
+        if !note_ids.contains(cited.get_ref()) {
+            let hint = subsume_dsl::suggest::did_you_mean(cited.get_ref(), note_ids.iter().map(String::as_str))
+                .map_or(String::new(), |hint| format!("; {hint}"));
+            problems.push(problem_at(cited, format!("no note `{}` in this study{hint}", cited.get_ref())));
+        }
+        Some(cited.get_ref().clone())
+    };
     let mut figures = Vec::new();
     for figure in &parsed.figures {
         if let Some(index) = find(&figure.experiment, &mut problems) {
@@ -449,7 +504,8 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
                 measure: figure.measure.get_ref().clone(),
                 published: figure.published,
                 source: figure.source.clone(),
-                reproducible: figure.reproducible,
+                reproducible: figure.reproducible && figure.unreproducible.is_none(),
+                unreproducible: cited_note(&figure.unreproducible, &mut problems),
             });
         }
     }
@@ -466,14 +522,16 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
                 problems.push(problem_at(relation, "`relative` needs `relative_to`, the measure it relates to".into()));
             }
             if let Some(b_measure) = &comparison.b_measure {
-                let kind = |name: &str| measure_info(name).map(|(info, _)| info.name);
+                // The same unit, direction and range: a verdict and its margin mean the same on
+                // both sides.
+                let kind = |name: &str| measure_info(name).map(|(info, _)| (info.unit, info.direction, info.range));
                 if comparison.relative_to.is_some() {
                     problems.push(problem_at(b_measure, "`b_measure` cannot be used with `relative_to`".into()));
                 } else if kind(b_measure.get_ref()) != kind(comparison.measure.get_ref()) {
                     problems.push(problem_at(
                         b_measure,
                         format!(
-                            "`b_measure` `{}` is not the same kind of measure as `{}`",
+                            "`b_measure` `{}` is not the same kind of measure as `{}` (unit, direction and range)",
                             b_measure.get_ref(),
                             comparison.measure.get_ref()
                         ),
@@ -521,6 +579,7 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
                 b: comparison.b.get_ref().clone(),
                 expect: *comparison.expect.get_ref(),
                 margin: comparison.margin,
+                unreproducible: cited_note(&comparison.unreproducible, &mut problems),
             });
         }
     }
@@ -588,6 +647,7 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
         bars,
         trajectories,
         min_seeds: parsed.min_seeds.unwrap_or(DEFAULT_MIN_PAIRS),
+        notes,
     })
 }
 

@@ -50,6 +50,10 @@ pub struct Row {
     pub source: String,
     /// A - B under the default reading.
     pub default_difference: Estimate,
+    /// The claim cannot be reproduced as published (a study note says why): shown, not
+    /// counted.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub unreproducible: bool,
     /// Per reading, in the readings file's order; `None` where the reading's study lacks the row.
     pub outcomes: Vec<(String, Option<Outcome>)>,
 }
@@ -189,6 +193,7 @@ pub fn robustness(readings: &[Reading], summaries: &[StudySummary]) -> Robustnes
                 claim: comparison.comparison.claim.clone(),
                 source: comparison.comparison.source.clone(),
                 default_difference: comparison.paired.difference,
+                unreproducible: comparison.comparison.unreproducible.is_some(),
                 outcomes,
             });
         }
@@ -197,6 +202,12 @@ pub fn robustness(readings: &[Reading], summaries: &[StudySummary]) -> Robustnes
 }
 
 impl Robustness {
+    /// The rows that count for or against the reproduction: all but the claims unreproducible
+    /// as published.
+    fn counted_rows(&self) -> impl Iterator<Item = &Row> + Clone {
+        self.rows.iter().filter(|row| !row.unreproducible)
+    }
+
     pub fn markdown(&self) -> String {
         let mut out = String::new();
         let _ = writeln!(out, "\n## Which published conclusions survive every reading\n");
@@ -221,10 +232,11 @@ impl Robustness {
         for row in &self.rows {
             let _ = write!(
                 out,
-                "| {} | {} ({}) | {} |",
+                "| {} | {} ({}){} | {} |",
                 row.study,
                 row.claim,
                 row.source,
+                if row.unreproducible { ", unreproducible as published: not counted" } else { "" },
                 format_estimate(&row.default_difference)
             );
             for (_, outcome) in &row.outcomes {
@@ -238,8 +250,7 @@ impl Robustness {
         );
         for (index, reading) in self.readings.iter().enumerate() {
             let count = |wanted: Outcome| {
-                self.rows
-                    .iter()
+                self.counted_rows()
                     .filter(|row| row.outcomes.get(index).and_then(|(_, outcome)| *outcome) == Some(wanted))
                     .count()
             };
@@ -258,17 +269,23 @@ impl Robustness {
                 count(Outcome::Contradicted)
             );
         }
+        let counted = self.counted_rows().count();
         let always: Vec<&Row> = self
-            .rows
-            .iter()
+            .counted_rows()
             .filter(|row| row.outcomes.iter().all(|(_, outcome)| *outcome == Some(Outcome::Holds)))
             .collect();
-        let _ =
-            writeln!(out, "\n{} of {} published comparisons hold under every reading.", always.len(), self.rows.len());
+        let _ = writeln!(
+            out,
+            "\n{} of {counted} published comparisons hold under every reading{}.",
+            always.len(),
+            match self.rows.len() - counted {
+                0 => String::new(),
+                unreproducible => format!(" ({unreproducible} more are unreproducible as published and not counted)"),
+            }
+        );
         let plausible: Vec<usize> = (0..self.readings.len()).filter(|index| !self.fits[*index].refuted).collect();
         let always_plausible = self
-            .rows
-            .iter()
+            .counted_rows()
             .filter(|row| plausible.iter().all(|index| row.outcomes[*index].1 == Some(Outcome::Holds)))
             .count();
         let names = |indices: &mut dyn Iterator<Item = usize>| {
@@ -277,8 +294,7 @@ impl Robustness {
         let refuted = names(&mut (0..self.readings.len()).filter(|index| self.fits[*index].refuted));
         let _ = writeln!(
             out,
-            "{always_plausible} of {} hold under every plausible reading ({}){}.",
-            self.rows.len(),
+            "{always_plausible} of {counted} hold under every plausible reading ({}){}.",
             names(&mut plausible.iter().copied()),
             if refuted.is_empty() { String::new() } else { format!("; refuted by the papers' own figures: {refuted}") }
         );
@@ -313,6 +329,7 @@ mod tests {
                 published: 1.0,
                 source: "s".into(),
                 reproducible: within.is_some(),
+                unreproducible: None,
             },
             ours: None,
             prediction95: None,
@@ -333,6 +350,7 @@ mod tests {
             experiments: Default::default(),
             figures,
             comparisons: Vec::new(),
+            notes: Vec::new(),
         }
     }
 

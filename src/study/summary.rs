@@ -3,7 +3,7 @@
 
 use crate::study::collect::{CollectedRuns, StudyRuns};
 use crate::study::execute::worker_pool;
-use crate::study::file::{comparison_direction, Comparison, Figure, Study};
+use crate::study::file::{comparison_direction, Comparison, Figure, Note, Study};
 use crate::study::stats::{
     bounded_estimates, compare, estimate, estimate_in, prediction_interval, Estimate, Judgement, Paired,
 };
@@ -25,6 +25,9 @@ pub struct StudySummary {
     pub experiments: BTreeMap<String, ExperimentSummary>,
     pub figures: Vec<FigureResult>,
     pub comparisons: Vec<ComparisonResult>,
+    /// Why some figures or claims cannot be reproduced as published.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<Note>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -253,6 +256,7 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
         experiments,
         figures,
         comparisons,
+        notes: study.notes.clone(),
     })
 }
 
@@ -275,6 +279,7 @@ pub(crate) fn comparison_for_tests(expect: crate::study::file::Expectation, a: &
             b: "b".into(),
             expect,
             margin: None,
+            unreproducible: None,
         },
         a_estimate: estimate(a),
         b_estimate: estimate(b),
@@ -404,6 +409,45 @@ expect = "a_lower"
         assert!((renamed.b_estimate.mean - 65.0).abs() < 2.0 && (renamed.a_estimate.mean - 50.0).abs() < 2.0);
         assert_eq!(renamed.paired.verdict, Verdict::ALower);
         assert!(renamed.holds && renamed.comparison.expect == Expectation::ALower);
+    }
+
+    #[test]
+    fn a_claim_unreproducible_as_published_is_shown_with_its_note_and_not_counted() {
+        let text = CLAIMS.replacen(
+            "expect = \"a_lower\"\n\n[[comparisons]]\nclaim = \"the same, as a difference\"",
+            "expect = \"a_lower\"\nunreproducible = \"two-steps\"\n\n[[comparisons]]\nclaim = \"the same, as a difference\"",
+            1,
+        ) + "\n[[notes]]\nid = \"two-steps\"\ntitle = \"The tables need two steps\"\ntext = \"Because.\"\n";
+        let study =
+            load_study_text(Origin::Builtin("studies/claims.toml".into()), &text, &Reading::as_written()).unwrap();
+        let scratch = tempfile::tempdir().unwrap();
+        let mut collected = CollectedRuns::new(std::slice::from_ref(&study), scratch.path());
+        for seed in 1..=12 {
+            collected.add(&serde_json::from_str(&journal_line(&study.fingerprint, seed)).unwrap()).unwrap();
+        }
+        let summary = summarise(&study, 12, &collected, false).unwrap();
+        assert_eq!(summary.comparisons[0].comparison.unreproducible.as_deref(), Some("two-steps"));
+        assert!(summary.comparisons[0].holds, "its verdict is still worked out");
+        let page = crate::study::write::study_markdown(&summary);
+        // The ratio claim holds but is not counted; of the other two, the renamed one holds.
+        assert!(
+            page.contains("1 of 2 published comparisons hold (3 comparisons in this study, 1 of them unreproducible"),
+            "{page}"
+        );
+        assert!(page.contains("unreproducible as published (yes)"), "{page}");
+        assert!(
+            page.contains("### Unreproducible as published")
+                && page.contains("**The tables need two steps**. Because.")
+        );
+        // A note cited and never written is refused, with the nearest one named.
+        let broken = text.replace("unreproducible = \"two-steps\"", "unreproducible = \"two-step\"");
+        let problems = load_study_text(Origin::Builtin("studies/claims.toml".into()), &broken, &Reading::as_written())
+            .unwrap_err();
+        assert!(
+            problems.rendered.contains("no note `two-step`") && problems.rendered.contains("two-steps"),
+            "{}",
+            problems.rendered
+        );
     }
 
     #[test]

@@ -87,11 +87,18 @@ pub fn study_markdown(summary: &StudySummary) -> String {
                 );
             }
             let ours = figure.ours.as_ref().map_or("-".to_string(), format_estimate);
+            let note_title = |id: &str| {
+                summary.notes.iter().find(|note| note.id == id).map_or(id.to_string(), |note| note.title.clone())
+            };
             let inside = match figure.published_within_prediction {
-                _ if !figure.figure.reproducible => "not reproducible from the published definitions",
-                Some(true) => "yes",
-                Some(false) => "no",
-                None => "-",
+                _ if figure.figure.unreproducible.is_some() => format!(
+                    "not reproducible as published (see *{}*)",
+                    note_title(figure.figure.unreproducible.as_deref().unwrap_or_default())
+                ),
+                _ if !figure.figure.reproducible => "not reproducible from the published definitions".into(),
+                Some(true) => "yes".into(),
+                Some(false) => "no".into(),
+                None => "-".into(),
             };
             let source =
                 if figure.figure.source.is_empty() { String::new() } else { format!(" ({})", figure.figure.source) };
@@ -134,7 +141,12 @@ pub fn study_markdown(summary: &StudySummary) -> String {
                     comparison.paired.p_improvement_paired,
                     comparison.paired.p_improvement_unpaired,
                     describe_verdict(comparison),
-                    if comparison.holds { "**yes**" } else { "**no**" },
+                    match (&comparison.comparison.unreproducible, comparison.holds) {
+                        (Some(_), true) => "unreproducible as published (yes)",
+                        (Some(_), false) => "unreproducible as published (no)",
+                        (None, true) => "**yes**",
+                        (None, false) => "**no**",
+                    },
                     comparison.seeds.len(),
                     comparison_anchor(&summary.name, index)
                 );
@@ -147,19 +159,33 @@ pub fn study_markdown(summary: &StudySummary) -> String {
                  within the margin, no verdict below {} paired seeds.",
                 summary.min_seeds
             );
-            let held = summary.comparisons.iter().filter(|comparison| comparison.holds).count();
+            let countable =
+                summary.comparisons.iter().filter(|comparison| comparison.comparison.unreproducible.is_none());
+            let held = countable.clone().filter(|comparison| comparison.holds).count();
             let corrected = summary.comparisons.iter().any(|comparison| comparison.paired.p_value_holm.is_some());
+            let unreproducible = summary.comparisons.len() - countable.count();
             let _ = writeln!(
                 out,
-                "\n{held} of {} published comparisons hold ({} comparisons in this study; {}).",
+                "\n{held} of {} published comparisons hold ({} comparisons in this study{}; {}).",
+                summary.comparisons.len() - unreproducible,
                 summary.comparisons.len(),
-                summary.comparisons.len(),
+                if unreproducible > 0 {
+                    format!(", {unreproducible} of them unreproducible as published, shown but not counted")
+                } else {
+                    String::new()
+                },
                 if corrected {
                     "firm verdicts confirmed by Holm-corrected sign-flip tests"
                 } else {
                     "no multiplicity correction; --holm applies Holm's"
                 }
             );
+        }
+        if !summary.notes.is_empty() {
+            let _ = writeln!(out, "\n### Unreproducible as published\n");
+            for note in &summary.notes {
+                let _ = writeln!(out, "**{}**. {}\n", note.title, note.text);
+            }
         }
         let _ = writeln!(out);
     }
@@ -343,6 +369,7 @@ fn study_json(summary: &StudySummary) -> serde_json::Result<Json<'_>> {
         experiments: summary.experiments.clone(),
         figures: summary.figures.clone(),
         comparisons: Vec::new(),
+        notes: summary.notes.clone(),
     };
     let mut comparisons =
         Some(summary.comparisons.iter().map(comparison_json).collect::<serde_json::Result<Vec<_>>>()?);
@@ -400,6 +427,7 @@ mod tests {
             experiments: [("a".to_string(), experiment)].into_iter().collect(),
             figures: Vec::new(),
             comparisons: vec![comparison.clone(), comparison],
+            notes: Vec::new(),
         }
     }
 

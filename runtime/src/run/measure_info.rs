@@ -225,6 +225,22 @@ pub const BEHAVIOR_MEASURES: &[MeasureInfo] = &[
         Range::NonNegative,
         "Table entries reached over moves in control.",
     ),
+    info(
+        "average_reward_first_half",
+        "average reward, first half",
+        "",
+        HigherIsBetter,
+        Range::Unbounded,
+        "Average reward of the behavior's moves in the first half of the run's moves.",
+    ),
+    info(
+        "average_reward_second_half",
+        "average reward, second half",
+        "",
+        HigherIsBetter,
+        Range::Unbounded,
+        "Average reward of the behavior's moves in the second half of the run's moves.",
+    ),
 ];
 
 /// The description of a measure by its full name (`measures.NAME` or

@@ -17,6 +17,10 @@ pub(crate) struct BehaviorTally {
     pub(crate) reward_sum: f64,
     pub(crate) zero_rewards: u64,
     pub(crate) rewarded_steps: u64,
+    /// The rewards and rewarded moves of the second half of the run's moves (every trial
+    /// together), for the averages of each half.
+    late_reward_sum: f64,
+    late_rewarded_steps: u64,
     /// Distinct sensor states seen while in control, as a bitset over dense keys.
     states: Vec<u64>,
     pub(crate) states_reached: u64,
@@ -29,6 +33,8 @@ impl BehaviorTally {
             reward_sum: 0.0,
             zero_rewards: 0,
             rewarded_steps: 0,
+            late_reward_sum: 0.0,
+            late_rewarded_steps: 0,
             states: vec![0; dense_states.div_ceil(64)],
             states_reached: 0,
         }
@@ -44,11 +50,16 @@ impl BehaviorTally {
         }
     }
 
-    pub(crate) fn record(&mut self, dense_key: Option<u32>, reward: Option<f32>) {
+    /// One move in control; `late` when it is in the second half of the run's moves.
+    pub(crate) fn record(&mut self, dense_key: Option<u32>, reward: Option<f32>, late: bool) {
         self.steps += 1;
         if let Some(reward) = reward {
             self.rewarded_steps += 1;
             self.reward_sum += f64::from(reward);
+            if late {
+                self.late_rewarded_steps += 1;
+                self.late_reward_sum += f64::from(reward);
+            }
             if reward == 0.0 {
                 self.zero_rewards += 1;
             }
@@ -66,6 +77,16 @@ impl BehaviorTally {
 
     pub(crate) fn average_reward(&self) -> Option<f64> {
         (self.rewarded_steps > 0).then(|| self.reward_sum / self.rewarded_steps as f64)
+    }
+
+    /// The average reward of the first and of the second half of the run's moves.
+    fn average_reward_by_half(&self) -> [Option<f64>; 2] {
+        let early_steps = self.rewarded_steps - self.late_rewarded_steps;
+        let early_sum = self.reward_sum - self.late_reward_sum;
+        [
+            (early_steps > 0).then(|| early_sum / early_steps as f64),
+            (self.late_rewarded_steps > 0).then(|| self.late_reward_sum / self.late_rewarded_steps as f64),
+        ]
     }
 }
 
@@ -126,6 +147,10 @@ pub struct BehaviorMeasures {
     pub states_reached: u64,
     pub entries_reached: u64,
     pub entries_per_move: Option<f64>,
+    /// The average reward of the behavior's moves in the first half of the run's moves, and in
+    /// the second: whether it improved over the run ([MC91] Fig. 4).
+    pub average_reward_first_half: Option<f64>,
+    pub average_reward_second_half: Option<f64>,
 }
 
 /// Each behavior's average reward so far, sampled every `every_steps` moves of the run.
@@ -168,6 +193,7 @@ pub(crate) fn behavior_measures(
     entries_reached: u64,
 ) -> BehaviorMeasures {
     let average_reward = tally.average_reward();
+    let [average_reward_first_half, average_reward_second_half] = tally.average_reward_by_half();
     let performance_rating = match (average_reward, reward_range) {
         (Some(average), Some((low, high))) if high > low => Some((average - f64::from(low)) / f64::from(high - low)),
         _ => None,
@@ -182,5 +208,7 @@ pub(crate) fn behavior_measures(
         states_reached: tally.states_reached,
         entries_reached,
         entries_per_move: (tally.steps > 0).then(|| entries_reached as f64 / tally.steps as f64),
+        average_reward_first_half,
+        average_reward_second_half,
     }
 }

@@ -86,7 +86,8 @@ pub(crate) fn run_trials(
             let moved_forward = decision.action == plan.forward_action && !outcome.stuck;
             let reward = agent.observe(&decision, &next, moved_forward);
             if let Some(behavior) = decision.active {
-                tallies[behavior].record(agent.dense_key(next.before), reward);
+                let late = 2 * robot.moves >= u64::from(protocol.trials) * u64::from(protocol.steps);
+                tallies[behavior].record(agent.dense_key(next.before), reward, late);
             }
             robot.moves += 1;
             robot.distance_in += f64::from(outcome.distance);

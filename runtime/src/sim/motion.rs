@@ -8,7 +8,7 @@
 
 use crate::sim::boxes::Boxes;
 use crate::sim::geometry::{contact_normal, disk_sweep, point_distance, rectangle_sweep, Point, Vector};
-use crate::sim::world::{BoxContact, WallContact, World};
+use crate::sim::world::{BoxContact, OffCentre, WallContact, World};
 
 /// Gap kept between surfaces that stop against each other, so that float rounding can never
 /// make them overlap. A hundredth of an inch is far below anything a sensor resolves.
@@ -38,6 +38,7 @@ pub(crate) struct ForwardMove {
 /// `contact` (the robot's centre at first contact) while driving along `unit`.
 fn box_motion(
     contact_model: BoxContact,
+    off_centre: OffCentre,
     box_shape: &parry2d::bounding_volume::Aabb,
     contact: Point,
     unit: Vector,
@@ -53,14 +54,46 @@ fn box_motion(
     }
     let tangent = unit - normal * along;
     let sideways = tangent.norm();
+    let drift = match off_centre {
+        OffCentre::Drift => off_centre_drift(box_shape, contact, normal, friction) * along,
+        OffCentre::None => Vector::zeros(),
+    };
     if sideways <= friction * along {
         // Inside the friction cone: the box sticks to the robot.
-        return unit;
+        return unit + drift;
     }
     // Outside it: the robot slides along the face; the box goes along the cone's edge, as far
     // along the normal as the robot advances into it.
-    (normal + tangent / sideways * friction) * along
+    (normal + tangent / sideways * friction) * along + drift
 }
+
+/// The sideways motion of a box pushed off its centre, per inch it is pushed along its face's
+/// normal (`off_centre = "drift"`): [MC91]'s "boxes tend to rotate if they are not pushed with
+/// a force directed through their center of drag", for boxes that only translate ([M97]).
+///
+/// Quasi-static pushing of a square of side `a` on a uniform floor pressure (Mason; Lynch,
+/// Maekawa and Tanie's ellipsoidal limit surface, whose constant is `c = m_max / f_max =
+/// a (sqrt 2 + ln(1 + sqrt 2)) / 6 = 0.383 a`), pushed at a point `e` along the face from its
+/// middle and `h = a / 2` from the centre: with the contact sticking, the centre moves sideways
+/// by `e h / (c^2 + h^2)` per inch along the normal, away from the side pushed (the box turns
+/// away from the pusher there); where that would take a push outside the friction cone the
+/// contact slides and the ratio is the friction. The rotation itself is dropped, as [M97]'s
+/// boxes do not rotate. A push on a corner, or through the middle, drifts nothing.
+fn off_centre_drift(box_shape: &parry2d::bounding_volume::Aabb, robot: Point, normal: Vector, friction: f32) -> Vector {
+    if normal.x != 0.0 && normal.y != 0.0 {
+        return Vector::zeros();
+    }
+    let face = Vector::new(-normal.y, normal.x);
+    let offset = (robot - box_shape.center()).dot(&face);
+    let half = box_shape.half_extents();
+    let (h, side) = if normal.x != 0.0 { (half.x, 2.0 * half.y) } else { (half.y, 2.0 * half.x) };
+    let c = side * LIMIT_SURFACE_OF_A_SQUARE;
+    let ratio = (offset.abs() * h / (c * c + h * h)).min(friction);
+    -face * (offset.signum() * ratio)
+}
+
+/// `m_max / f_max` of a uniform square of side 1: `(sqrt 2 + ln(1 + sqrt 2)) / 6`.
+const LIMIT_SURFACE_OF_A_SQUARE: f32 = 0.382_597_9;
 
 /// Moves the robot (and maybe one box) forward by up to `length` along `unit`, its heading's
 /// unit vector. `boxes` is updated in place.
@@ -134,7 +167,8 @@ pub(crate) fn forward(
             let reach = (contact - SKIN).max(0.0);
             let wanted = length - reach;
             let box_shape = world.box_shape(boxes.centers()[pushed]);
-            let per_advance = box_motion(world.contact, &box_shape, start + unit * reach, unit, radius);
+            let per_advance =
+                box_motion(world.contact, world.off_centre, &box_shape, start + unit * reach, unit, radius);
             let speed = per_advance.norm();
             // How far the robot can go on before the box it pushes meets something.
             let mut further = free.min(length) - reach;

@@ -133,6 +133,30 @@ pub(crate) struct ContactFile {
     pub friction: Option<f64>,
     #[serde(default)]
     pub walls: Option<WallContact>,
+    #[serde(default)]
+    pub off_centre: Option<OffCentre>,
+}
+
+/// What a push off a box's centre does to the box, under `slip`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OffCentre {
+    /// The box drifts sideways, away from the side pushed, as far as quasi-static pushing
+    /// moves a uniform square's centre (`motion::off_centre_drift`), without turning.
+    ///
+    /// chosen: the default. [MC91]: "boxes tend to rotate if they are not pushed with a force
+    /// directed through their center of drag. OBELIX has to learn to keep the box centered in its
+    /// field of view, by turning whenever the box rotates to one side of the robot"; [M97]'s
+    /// ALIGN is there for the moment the robot loses contact with the box while pushing, and its
+    /// boxes "are only allowed to move translationally". A box that only translates can still
+    /// go to one side of the robot as the turning box would: its centre's sideways motion is
+    /// kept, its turn dropped. Nothing in it is fitted: the drift is the mechanics of a uniform
+    /// square, with the contact's friction.
+    #[default]
+    Drift,
+    /// The box moves as if pushed through its centre wherever it is pushed: the project's model
+    /// before, the reading `no-drift`.
+    None,
 }
 
 /// What the robot does when a forward move meets a wall or an obstacle.
@@ -266,6 +290,8 @@ pub struct World {
     pub contact: BoxContact,
     /// What the robot does at a wall or obstacle it meets obliquely.
     pub walls: WallContact,
+    /// What a push off a box's centre does (under `slip`).
+    pub off_centre: OffCentre,
     /// The friction between the robot's bumper and a wall, for `walls = "slide"`.
     pub wall_friction: f32,
     /// The generator of a layout drawn for every run seed; `None` when the layout is fixed
@@ -347,6 +373,14 @@ impl World {
             }
         };
         let walls = world.contact.as_ref().and_then(|contact| contact.walls).unwrap_or_default();
+        let off_centre = world.contact.as_ref().and_then(|contact| contact.off_centre);
+        if off_centre.is_some() && contact == Some(BoxContact::Carried) {
+            check.fail::<()>(
+                "contact.off_centre",
+                "off_centre applies to `model = \"slip\"` only; remove it or choose `slip`",
+            );
+        }
+        let off_centre = off_centre.unwrap_or_default();
         // The same bumper against a wall as against a box (checked above where it is given).
         let wall_friction =
             world.contact.as_ref().and_then(|contact| contact.friction).unwrap_or(DEFAULT_FRICTION) as f32;
@@ -502,6 +536,7 @@ impl World {
             contact,
             walls,
             wall_friction,
+            off_centre,
             per_run_layout,
             influence: body.influence(box_size),
             robot_radius: body.radius,
