@@ -81,25 +81,33 @@ pub struct LearnerSettings {
 }
 
 impl Default for LearnerSettings {
-    /// The defaults of a `learner` field that no block sets, those of [M97]'s simulation.
+    /// The defaults of a `learner` field that no block sets.
     fn default() -> LearnerSettings {
         LearnerSettings {
             method: Method::Q,
+            // chosen: neither paper gives the rates, both in (0, 1). The learning rate is the
+            // middle of its range, and the discount keeps a
+            // reward five moves ahead (the depth of [M97]'s "five levels of recursion") at 0.59
+            // of its value, so percolation's reach and the discount's agree.
             beta: 0.5,
             gamma: 0.9,
+            // [M97]'s learner picks the greedy action ("if every value in the row is 0 ... pick
+            // forward"); [MC91]'s random 10% is set in its own architectures.
             explore: 0.0,
             generalize: Generalize::None,
+            // Off unless an architecture asks for it ([M97]'s architectures set `backup = 5`).
             backup: 0,
             table: TableStorage::Dense,
             // chosen: [M97] updates "the other sensor states in the same table" whose bits differ
-            // by k or less, its tables being B+ trees that hold only states written so far; its
-            // entries per state reached never exceed about 4, which only this reading gives.
+            // by k or less, its tables being B+ trees that hold only states written so far. A
+            // check, not the reason: its entries per state reached never exceed about 4, which
+            // only this reading gives.
             spread: Spread::Existing,
             // chosen: [M97] "percolation of reward values back in time, five levels of recursion"
             // is a recursion over one learning table's earlier state-action pairs, and each
-            // behavior has its own table; the spec reads it as "the previous (up to) five
-            // state-action pairs of the same behavior". Reaching other behaviors' tables (Section
-            // 7's "past actions ... summarily punished") is the reading `percolate-across`.
+            // behavior has its own table: the previous (up to) five moves of the same behavior.
+            // Reaching other behaviors' tables (Section 7's "past actions ... summarily
+            // punished") is the reading `percolate-across` (the error) or `percolate-reward`.
             percolate: Percolate::Own,
             // chosen: the one tie rule either paper states is [M97]'s, "forward" on a row never
             // seen; [MC91] states none, and a plain argmax over its action list (forward first)
