@@ -77,7 +77,7 @@ pub(crate) fn dispatch(command: Command) -> Result<ExitCode, String> {
         Command::Man => crate::commands::completions::man(),
         Command::Check(arguments) => crate::commands::check::run(&arguments),
         Command::Fmt(arguments) => crate::commands::fmt::run(&arguments),
-        Command::Lsp => crate::lsp::run(),
+        Command::Lsp => subsume_lsp::run(),
         Command::Compile(arguments) => crate::commands::compile::run(&arguments),
         Command::Render(arguments) => crate::commands::render::run(&arguments),
         Command::Replay(arguments) => crate::commands::replay::run(&arguments),

@@ -7,7 +7,6 @@ mod commands;
 mod embedded;
 mod html;
 mod inputs;
-mod lsp;
 mod output;
 mod pictures;
 mod report_text;

@@ -246,3 +246,37 @@ fn a_closed_connection_ends_the_server_without_a_panic() {
     let status = editor.child.wait().unwrap();
     assert!(status.code().is_some(), "the server exits rather than being killed by a signal");
 }
+
+/// The crates' declared dependencies, as `cargo metadata` reads them: the language server
+/// protocol's crates are dependencies of `subsume-lsp` alone, and it builds on the language
+/// crate only (no runtime, no command line).
+#[test]
+fn only_the_language_server_crate_knows_the_protocol() {
+    let output = Command::new(env!("CARGO"))
+        .args(["metadata", "--format-version", "1", "--no-deps", "--manifest-path"])
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/Cargo.toml"))
+        .output()
+        .expect("cargo metadata runs");
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let metadata: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let members: Vec<&Value> = metadata["workspace_members"].as_array().unwrap().iter().collect();
+    let packages: Vec<&Value> =
+        metadata["packages"].as_array().unwrap().iter().filter(|package| members.contains(&&package["id"])).collect();
+    let depends_on = |package: &Value, wanted: &str| {
+        package["dependencies"].as_array().unwrap().iter().any(|dependency| {
+            dependency["name"] == wanted && dependency["kind"].is_null() && dependency["target"].is_null()
+        })
+    };
+    let mut knowing = Vec::new();
+    for package in &packages {
+        if depends_on(package, "lsp-server") || depends_on(package, "lsp-types") {
+            knowing.push(package["name"].as_str().unwrap());
+        }
+    }
+    assert_eq!(knowing, ["subsume-lsp"], "the crates that depend on the protocol's crates");
+    let server = packages.iter().find(|package| package["name"] == "subsume-lsp").unwrap();
+    assert!(depends_on(server, "subsume-dsl"));
+    for other in ["subsume", "subsume-runtime", "clap"] {
+        assert!(!depends_on(server, other), "subsume-lsp depends on {other}");
+    }
+}

@@ -93,22 +93,10 @@ fn behaviors(document: &Document) -> Vec<CompletionItem> {
     document.known_behaviors.iter().map(|name| item(name, CompletionItemKind::CLASS, "behavior")).collect()
 }
 
+/// The robot profiles the compiler would find for this document, so that a completion never
+/// offers a robot that then fails to compile, nor misses one it would find.
 fn robots(document: &Document) -> Vec<CompletionItem> {
-    let mut names = vec!["obelix".to_string()];
-    if let Some(folder) = document.path.as_ref().and_then(|path| path.parent()).map(|folder| folder.join("robots")) {
-        if let Ok(entries) = std::fs::read_dir(folder) {
-            for entry in entries.flatten() {
-                let path = entry.path();
-                if path.extension().is_some_and(|extension| extension == "toml") {
-                    if let Some(stem) = path.file_stem() {
-                        names.push(stem.to_string_lossy().to_string());
-                    }
-                }
-            }
-        }
-    }
-    names.sort();
-    names.dedup();
+    let names = document.library().known_names();
     names.iter().map(|name| item(name, CompletionItemKind::MODULE, "robot profile")).collect()
 }
 
@@ -198,4 +186,30 @@ fn condition_words(document: &Document) -> Vec<CompletionItem> {
     }
     offered.extend(["not", "and", "or", "otherwise"].iter().map(|word| keyword(word)));
     offered
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// In the shipped layout (`architectures/` beside `robots/`), a profile one level up is
+    /// offered, as the compiler would find it; one beside the file too.
+    #[test]
+    fn robot_names_come_from_where_the_compiler_looks() {
+        let root = tempfile::tempdir().unwrap();
+        for folder in ["architectures", "robots", "architectures/robots"] {
+            std::fs::create_dir_all(root.path().join(folder)).unwrap();
+        }
+        std::fs::write(root.path().join("robots/rover.toml"), "").unwrap();
+        std::fs::write(root.path().join("architectures/robots/crawler.toml"), "").unwrap();
+        let path = root.path().join("architectures/mine.arch");
+        let uri: lsp_types::Uri = format!("file://{}", path.display()).parse().unwrap();
+        let text = "architecture mine {\n    robot \n}\n".to_string();
+        let offset = text.find("robot ").unwrap() + "robot ".len();
+        let labels: Vec<String> =
+            completions(&Document::new(uri, text), offset).into_iter().map(|item| item.label).collect();
+        for name in ["obelix", "rover", "crawler"] {
+            assert!(labels.contains(&name.to_string()), "{name} missing from {labels:?}");
+        }
+    }
 }

@@ -62,7 +62,9 @@ impl Document {
         self.profile = self.library().find(&robot).ok().flatten().or_else(|| self.profile.take());
     }
 
-    fn library(&self) -> ProfileLibrary {
+    /// The robot profiles this document's architecture can name: the compiler's own search
+    /// (`robots/` beside the file, one level up, in the working directory, then built in).
+    pub(crate) fn library(&self) -> ProfileLibrary {
         match &self.path {
             Some(path) => ProfileLibrary::for_architecture(path),
             None => ProfileLibrary::default(),

@@ -31,6 +31,7 @@ pub const KEYWORDS: &[(&str, &str)] = &[
     ("any", "`any(sonar.GROUP.BIN)`: some unit of the group reads that bin; `from any`: in every state"),
     ("all", "`all(sonar.GROUP.BIN)`: every unit of the group reads that bin"),
     ("action", "`action == NAME`, `action in { A, B }`: the latest action"),
+    ("in", "`action in { A, B }`: the latest action is one of these"),
     ("otherwise", "the last reward or policy case: holds when no earlier one does"),
     ("not", "negation; binds tightest"),
     ("and", "conjunction; binds tighter than `or`"),
@@ -41,4 +42,34 @@ pub const KEYWORDS: &[(&str, &str)] = &[
 
 pub fn described(list: &[(&'static str, &'static str)], word: &str) -> Option<&'static str> {
     list.iter().find(|(name, _)| *name == word).map(|(_, meaning)| *meaning)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every word the grammar spells out is explained on hover, and every keyword explained is
+    /// one the grammar has: the list cannot drift from the language.
+    #[test]
+    fn the_keywords_are_the_grammar_s_words() {
+        let grammar = include_str!("../../dsl/src/grammar.pest");
+        let mut words: Vec<&str> = grammar
+            .split('"')
+            .skip(1)
+            .step_by(2)
+            .filter(|literal| literal.len() > 1 && literal.chars().all(|c| c.is_ascii_lowercase() || c == '_'))
+            .collect();
+        words.sort_unstable();
+        words.dedup();
+        assert!(words.len() > 20, "{words:?}");
+        for word in &words {
+            assert!(
+                described(KEYWORDS, word).is_some() || described(PERCEPTS, word).is_some(),
+                "the grammar's `{word}` has no hover text in KEYWORDS or PERCEPTS"
+            );
+        }
+        for (keyword, _) in KEYWORDS {
+            assert!(words.contains(keyword), "KEYWORDS explains `{keyword}`, which the grammar does not spell");
+        }
+    }
 }

@@ -1,4 +1,4 @@
-//! `subsume lsp`: a language server over standard input and output (JSON-RPC, the Language
+//! The language server that `subsume lsp` runs, over standard input and output (JSON-RPC, the Language
 //! Server Protocol). Diagnostics as you type (the compiler's own, with their codes), hover,
 //! go-to-definition, find-references, completion, document symbols and formatting through
 //! `subsume fmt`'s formatter. Documents are synchronised whole; positions are UTF-16 columns.
@@ -204,7 +204,7 @@ mod tests {
     /// every line (as it is while being typed), answers without a panic.
     #[test]
     fn every_position_of_whole_and_half_typed_files_is_answered() {
-        let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("architectures");
+        let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../architectures");
         let mut texts = Vec::new();
         for entry in std::fs::read_dir(folder).unwrap() {
             let text = std::fs::read_to_string(entry.unwrap().path()).unwrap();
