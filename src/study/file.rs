@@ -630,11 +630,7 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
         });
     }
     Ok(Study {
-        name: if reading.is_default() {
-            parsed.name.into_inner()
-        } else {
-            format!("{}@{}", parsed.name.get_ref(), reading.id)
-        },
+        name: reading.study_name(parsed.name.get_ref()),
         reading: reading.clone(),
         worlds_swapped,
         title: parsed.title,

@@ -44,6 +44,16 @@ impl Reading {
         self.set.is_empty() && self.worlds.is_empty()
     }
 
+    /// The name of the study file `study` run under this reading: `study` itself for the
+    /// default, `study@READING` otherwise, so that no two readings' runs share a name.
+    pub fn study_name(&self, study: &str) -> String {
+        if self.is_default() {
+            study.to_string()
+        } else {
+            format!("{study}@{}", self.id)
+        }
+    }
+
     /// The overrides this reading adds to an experiment: its learner ones only where the
     /// architecture learns, and none for a key the experiment sets itself (an experiment that
     /// fixes a reading on purpose, as a sensitivity experiment does, keeps it).

@@ -97,12 +97,14 @@ pub struct Fit {
 /// Each reading's fit, from the figures of its summaries (the same study files, so the same
 /// figures in the same order under every reading).
 fn fits(readings: &[Reading], summaries: &[StudySummary]) -> Vec<Fit> {
+    let bases: Vec<&str> =
+        summaries.iter().filter(|summary| !summary.name.contains('@')).map(|summary| summary.name.as_str()).collect();
     let inside: Vec<Vec<Option<bool>>> = readings
         .iter()
         .map(|reading| {
-            summaries
+            bases
                 .iter()
-                .filter(|summary| reading_of(&summary.name) == reading_name(reading))
+                .filter_map(|base| summaries.iter().find(|summary| summary.name == reading.study_name(base)))
                 .flat_map(|summary| &summary.figures)
                 .filter(|figure| FIT_MEASURES.iter().any(|suffix| figure.figure.measure.ends_with(suffix)))
                 .map(|figure| figure.published_within_prediction)
@@ -136,15 +138,6 @@ fn fits(readings: &[Reading], summaries: &[StudySummary]) -> Vec<Fit> {
         .collect()
 }
 
-/// A summary's reading: what follows `@` in its name, `None` for the default.
-fn reading_of(summary_name: &str) -> Option<&str> {
-    summary_name.split_once('@').map(|(_, reading)| reading)
-}
-
-fn reading_name(reading: &Reading) -> Option<&str> {
-    (!reading.is_default()).then_some(reading.id.as_str())
-}
-
 /// The exact two-sided McNemar test: the chance, were each discordant figure equally likely to
 /// go either way, of a split at least as uneven as `lost` against `won`.
 pub(crate) fn exact_mcnemar(lost: usize, won: usize) -> f64 {
@@ -173,8 +166,7 @@ pub fn robustness(readings: &[Reading], summaries: &[StudySummary]) -> Robustnes
             let outcomes = readings
                 .iter()
                 .map(|reading| {
-                    let name =
-                        if reading.is_default() { base.name.clone() } else { format!("{}@{}", base.name, reading.id) };
+                    let name = reading.study_name(&base.name);
                     let found = summaries
                         .iter()
                         .find(|summary| summary.name == name)
