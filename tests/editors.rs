@@ -25,15 +25,7 @@ fn the_textmate_grammar_highlights_every_keyword_of_the_language() {
     assert_eq!(package["activationEvents"], serde_json::json!(["onLanguage:subsume"]));
     serde_json::from_str::<serde_json::Value>(&read("editors/vscode/language-configuration.json")).unwrap();
     // Every quoted word of the parser's grammar is a keyword some pattern names.
-    let pest = read("dsl/src/grammar.pest");
-    let mut keywords: Vec<&str> = pest
-        .split('"')
-        .skip(1)
-        .step_by(2)
-        .filter(|word| word.len() > 1 && word.chars().all(|c| c.is_ascii_lowercase() || c == '_'))
-        .collect();
-    keywords.sort_unstable();
-    keywords.dedup();
+    let keywords = subsume_dsl::parse::grammar_words();
     assert!(keywords.len() > 20, "{keywords:?}");
     for keyword in keywords {
         let named = grammar_text.contains(&format!("|{keyword}|"))

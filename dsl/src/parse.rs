@@ -26,6 +26,21 @@ pub(crate) const MAX_NESTING: usize = 64;
 
 /// Parses one architecture file. On failure the single syntax error is returned; pest stops at
 /// the first one, and later stages gather every other kind of error.
+/// Every word the grammar spells out (`architecture`, `behavior`, `and`, ...), sorted, once
+/// each: what editors must highlight and explain, read off the grammar itself so that their
+/// lists cannot drift from it.
+pub fn grammar_words() -> Vec<&'static str> {
+    let mut words: Vec<&'static str> = include_str!("grammar.pest")
+        .split('"')
+        .skip(1)
+        .step_by(2)
+        .filter(|literal| literal.len() > 1 && literal.chars().all(|c| c.is_ascii_lowercase() || c == '_'))
+        .collect();
+    words.sort_unstable();
+    words.dedup();
+    words
+}
+
 pub(crate) fn parse(text: &str) -> Result<Architecture, Diagnostic> {
     concrete_tree(text).map(build_architecture)
 }

@@ -52,15 +52,7 @@ mod tests {
     /// one the grammar has: the list cannot drift from the language.
     #[test]
     fn the_keywords_are_the_grammar_s_words() {
-        let grammar = include_str!("../../dsl/src/grammar.pest");
-        let mut words: Vec<&str> = grammar
-            .split('"')
-            .skip(1)
-            .step_by(2)
-            .filter(|literal| literal.len() > 1 && literal.chars().all(|c| c.is_ascii_lowercase() || c == '_'))
-            .collect();
-        words.sort_unstable();
-        words.dedup();
+        let words = subsume_dsl::parse::grammar_words();
         assert!(words.len() > 20, "{words:?}");
         for word in &words {
             assert!(
