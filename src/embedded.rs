@@ -52,7 +52,7 @@ impl Origin {
 /// read from disk or is an error, never silently replaced by a built-in copy.
 pub fn read_disk(base: &Path, path: &str) -> Result<(Origin, String), String> {
     let joined = base.join(path);
-    std::fs::read_to_string(&joined)
+    subsume_dsl::user_file::read_text(&joined)
         .map(|text| (Origin::Disk(joined.clone()), text))
         .map_err(|error| format!("cannot read {}: {error}", joined.display()))
 }

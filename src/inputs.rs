@@ -17,7 +17,8 @@ pub fn compile_file(path: &Path) -> Result<(SourceFile, Compiled), String> {
         let (origin, text) = crate::embedded::read_named("architectures", "arch", path)?;
         return Ok(subsume_dsl::compile_bytes(&origin.describe(), text.as_bytes(), &ProfileLibrary::default()));
     }
-    let bytes = std::fs::read(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+    let bytes =
+        subsume_dsl::user_file::read_bytes(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
     Ok(subsume_dsl::compile_bytes(&path.display().to_string(), &bytes, &ProfileLibrary::for_architecture(path)))
 }
 
@@ -127,7 +128,7 @@ pub fn print_setup_warnings(warnings: &[SetupProblem]) {
 
 /// Reads a file the user named, as text.
 pub fn read_text(path: &Path) -> Result<String, String> {
-    std::fs::read_to_string(path).map_err(|error| format!("cannot read {}: {error}", path.display()))
+    subsume_dsl::user_file::read_text(path).map_err(|error| format!("cannot read {}: {error}", path.display()))
 }
 
 /// The body of a robot profile, found as architectures find theirs (beside `near`, then built in).

@@ -7,6 +7,7 @@ mod commands;
 mod embedded;
 mod html;
 mod inputs;
+mod markdown;
 mod output;
 mod pictures;
 mod report_text;

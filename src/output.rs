@@ -2,7 +2,7 @@
 //! never over an existing file unless the user said `--force`.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Writes `bytes` to `path`. Without `force`, an existing file is left untouched and reported.
 pub fn write_file(path: &Path, bytes: &[u8], force: bool) -> Result<(), String> {
@@ -22,31 +22,30 @@ pub fn write_file_with(
     }
     let directory = path.parent().filter(|parent| !parent.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(directory).map_err(|error| format!("cannot create {}: {error}", directory.display()))?;
-    let temporary = temporary_path(path);
-    let written = (|| -> std::io::Result<()> {
-        let mut file = std::io::BufWriter::new(std::fs::File::create(&temporary)?);
+    // A fresh name with a random part, created exclusively (`O_EXCL`), so that no planted file
+    // or symbolic link can be written through; removed again if anything below fails.
+    let name = path.file_name().map(|name| name.to_string_lossy().to_string()).unwrap_or_default();
+    let temporary = tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".tmp")
+        .tempfile_in(directory)
+        .map_err(|error| format!("cannot write {}: {error}", path.display()))?;
+    let written = (|| -> std::io::Result<tempfile::NamedTempFile> {
+        let mut file = std::io::BufWriter::new(temporary);
         write(&mut file)?;
-        file.into_inner().map_err(std::io::IntoInnerError::into_error)?.sync_all()
+        let file = file.into_inner().map_err(std::io::IntoInnerError::into_error)?;
+        file.as_file().sync_all()?;
+        Ok(file)
     })();
-    if let Err(error) = written {
-        let _ = std::fs::remove_file(&temporary);
-        return Err(format!("cannot write {}: {error}", path.display()));
-    }
+    let temporary = written.map_err(|error| format!("cannot write {}: {error}", path.display()))?;
     let placed = if force {
-        std::fs::rename(&temporary, path)
+        // Renaming replaces a link at `path` itself, never the file it points to.
+        temporary.persist(path)
     } else {
         // A hard link fails if the target appeared meanwhile, so a racing writer is not clobbered.
-        std::fs::hard_link(&temporary, path).and_then(|()| std::fs::remove_file(&temporary))
+        temporary.persist_noclobber(path)
     };
-    placed.map_err(|error| {
-        let _ = std::fs::remove_file(&temporary);
-        format!("cannot write {}: {error}", path.display())
-    })
-}
-
-fn temporary_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|name| name.to_string_lossy().to_string()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+    placed.map(drop).map_err(|error| format!("cannot write {}: {}", path.display(), error.error))
 }
 
 /// Prints to standard output. A closed pipe (`subsume ... | head`) ends the output quietly,
@@ -100,9 +99,10 @@ pub fn check_destinations(outputs: &[(&str, &Path)], force: bool) -> Result<(), 
         let directory = path.parent().filter(|parent| !parent.as_os_str().is_empty()).unwrap_or(Path::new("."));
         std::fs::create_dir_all(directory)
             .map_err(|error| format!("{flag}: cannot create {}: {error}", directory.display()))?;
-        let probe = directory.join(format!(".subsume-probe.{}", std::process::id()));
-        std::fs::File::create(&probe)
-            .and_then(|_| std::fs::remove_file(&probe))
+        // A probe made as the temporaries are (random name, exclusive), and removed on drop.
+        tempfile::Builder::new()
+            .prefix(".subsume-probe.")
+            .tempfile_in(directory)
             .map_err(|error| format!("{flag}: cannot write into {}: {error}", directory.display()))?;
     }
     Ok(())
@@ -130,5 +130,21 @@ mod tests {
         write_file_with(&path, true, |file| file.write_all(b"second")).unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"second");
         assert_eq!(std::fs::read_dir(folder.path()).unwrap().count(), 1);
+    }
+
+    /// A link planted where a predictable temporary name would be (the old `.NAME.PID.tmp`)
+    /// is never written through: temporaries get a random name and are created exclusively.
+    #[cfg(unix)]
+    #[test]
+    fn a_planted_link_does_not_catch_the_write() {
+        let folder = tempfile::tempdir().unwrap();
+        let victim = folder.path().join("victim.txt");
+        std::fs::write(&victim, "keep me").unwrap();
+        let path = folder.path().join("out.json");
+        std::os::unix::fs::symlink(&victim, folder.path().join(format!(".out.json.{}.tmp", std::process::id())))
+            .unwrap();
+        write_file(&path, b"result", false).unwrap();
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep me");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "result");
     }
 }

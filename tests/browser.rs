@@ -267,3 +267,132 @@ fn a_study_report_opens_from_disk_with_its_tables_figures_and_replays() {
     browser.screenshot("report");
     assert_offline_and_clean(&browser, "report.html");
 }
+
+/// Every payload sets `window.__pwned` (or its parent's) if it ever runs; `<!--` would comment
+/// out the rest of a page, and the Markdown link would be a `javascript:` one.
+const HOSTILE: &str = "<script>window.__pwned=1</script><img src=x onerror=\"window.__pwned=2\"><!-- \
+     [x](javascript:window.__pwned=3) <iframe srcdoc=\"<script>parent.__pwned=4</script>\"></iframe> \
+     <svg onload=\"window.__pwned=5\"></svg> </script> `tick` | pipe";
+
+/// The same, short enough to be a world's name (at most 200 characters).
+const HOSTILE_NAME: &str = "<script>window.__pwned=1</script><img src=x onerror=\"window.__pwned=2\"><!-- </script>";
+
+/// Asserts that no payload ran, nothing was refused by the page's policy or logged as an error
+/// (an injected script the policy blocked would show there), the page was not cut short, and
+/// the hostile text is on the page as text.
+fn assert_inert(browser: &Browser, page: &str, shown: &str) {
+    assert_eq!(
+        browser.script(
+            "return [typeof window.__pwned, document.querySelectorAll('iframe, img, body *[onerror], body *[onload]').length, \
+             Array.from(document.scripts).filter(s => !s.type && !s.textContent.startsWith('// The replay viewer')).length]"
+        ),
+        json!(["undefined", 0, 0]),
+        "{page}: a payload became an element or ran"
+    );
+    let text = browser.script("return document.body.textContent").as_str().unwrap().to_string();
+    assert!(text.contains(shown), "{page}: the hostile text is not shown as text");
+    assert_eq!(browser.script("return document.body.lastElementChild !== null"), json!(true), "{page}");
+    assert_offline_and_clean(browser, page);
+}
+
+#[test]
+#[ignore = "needs chromium and chromedriver; .ci/run installs them and runs it"]
+fn no_text_from_a_study_world_trace_or_file_name_runs_in_any_page() {
+    let directory = scratch("browser-hostile", true);
+    // A file name is text too: the world lives in a folder named like a payload.
+    let folder = directory.join("x<img src=y onerror=window.__pwned=6>");
+    std::fs::create_dir_all(&folder).unwrap();
+    let world = std::fs::read_to_string(workspace().join("worlds/original.toml"))
+        .unwrap()
+        .replace("name = \"original\"", &format!("name = '{HOSTILE_NAME}'"));
+    let world_path = folder.join("w.toml");
+    std::fs::write(&world_path, world).unwrap();
+    let architecture = workspace().join("architectures/obelix3.arch");
+    let study = format!(
+        "name = \"hostile\"\ntitle = '{HOSTILE}'\ndescription = '''{HOSTILE}\n\n{HOSTILE}'''\ntrajectories = [\"a\"]\n\
+         [[experiments]]\nid = \"a\"\nlabel = '{HOSTILE}'\narchitecture = '{}'\nworld = '{}'\ntrials = 2\nsteps = 60\n\
+         [[experiments]]\nid = \"b\"\narchitecture = '{}'\nworld = '{}'\ntrials = 2\nsteps = 80\n\
+         [[figures]]\ntable = '{HOSTILE}'\nrow = '{HOSTILE}'\nexperiment = \"a\"\nmeasure = \"measures.distance_ft\"\n\
+         published = 1.0\nsource = '{HOSTILE}'\n\
+         [[comparisons]]\nclaim = '{HOSTILE}'\nsource = '{HOSTILE}'\nmeasure = \"measures.distance_ft\"\na = \"a\"\n\
+         b = \"b\"\nexpect = \"a_better\"\n",
+        architecture.display(),
+        world_path.display(),
+        architecture.display(),
+        world_path.display()
+    );
+    let study_path = directory.join("hostile.toml");
+    std::fs::write(&study_path, study).unwrap();
+    let out = directory.join("out");
+    let output = subsume(&[
+        "study",
+        path_str(&study_path),
+        "--seeds",
+        "2",
+        "--quiet",
+        "--replay-seeds",
+        "1",
+        "--out",
+        path_str(&out),
+    ]);
+    assert!(output.status.success(), "{}", text(&output));
+    let ab_page = directory.join("ab.html");
+    let output = subsume(&[
+        "ab",
+        "obelix3",
+        "obelix6",
+        "--world",
+        path_str(&world_path),
+        "--seeds",
+        "2",
+        "--html",
+        path_str(&ab_page),
+        "--quiet",
+    ]);
+    assert!(output.status.success(), "{}", text(&output));
+    // A trace whose every string is hostile, replayed and drawn.
+    let trace_path = directory.join("t.json");
+    let output = subsume(&[
+        "run",
+        "obelix3",
+        "--world",
+        path_str(&world_path),
+        "--trials",
+        "1",
+        "--steps",
+        "40",
+        "--trace",
+        path_str(&trace_path),
+    ]);
+    assert!(output.status.success(), "{}", text(&output));
+    let mut trace: Value = serde_json::from_str(&std::fs::read_to_string(&trace_path).unwrap()).unwrap();
+    trace["architecture"] = json!(HOSTILE);
+    for list in ["behaviors", "actions", "state_bits", "reasons"] {
+        trace[list][0] = json!(HOSTILE);
+    }
+    trace["sensors"]["bins"][0][0] = json!(HOSTILE);
+    std::fs::write(&trace_path, serde_json::to_string(&trace).unwrap()).unwrap();
+    let replay_page = directory.join("replay.html");
+    let output = subsume(&["replay", path_str(&trace_path), "--output", path_str(&replay_page)]);
+    assert!(output.status.success(), "{}", text(&output));
+    let picture = directory.join("trace.svg");
+    let output =
+        subsume(&["render", path_str(&world_path), "--trace", path_str(&trace_path), "--output", path_str(&picture)]);
+    assert!(output.status.success(), "{}", text(&output));
+
+    let browser = Browser::start();
+    let shown = "<script>window.__pwned=1</script>";
+    for (page, replays) in [(out.join("report.html"), 1), (ab_page, 1), (replay_page, 1)] {
+        browser.open(&page);
+        let name = page.file_name().unwrap().to_string_lossy().to_string();
+        assert_inert(&browser, &name, shown);
+        let started = browser.script("return window.subsumeReplays ? window.subsumeReplays.length : 0");
+        assert!(started.as_u64().unwrap() >= replays, "{name}: the replay viewer did not start");
+        browser.script("window.subsumeReplays[0].setStep(10)");
+        assert_eq!(browser.script("return window.subsumeReplays[0].position().step"), json!(10), "{name}");
+        assert_inert(&browser, &name, shown);
+    }
+    browser.open(&picture);
+    assert_eq!(browser.script("return typeof window.__pwned"), json!("undefined"), "trace.svg");
+    assert_offline_and_clean(&browser, "trace.svg");
+}

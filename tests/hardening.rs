@@ -327,3 +327,464 @@ fn every_problem_of_a_robot_profile_is_reported() {
     let line = broken.lines().position(|line| line.starts_with("cone_deg")).unwrap() + 1;
     assert!(shown.contains(&format!("obelix.toml:{line}:")), "{shown}");
 }
+
+/// `subsume ARGS` under a file-size limit of `blocks` 512-byte blocks (`ulimit -f`), as a
+/// full disk looks to a writer.
+#[cfg(unix)]
+fn subsume_with_file_limit(blocks: u32, arguments: &[&str]) -> std::process::Output {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -f {blocks} && exec \"$0\" \"$@\""))
+        .arg(env!("CARGO_BIN_EXE_subsume"))
+        .args(arguments)
+        .current_dir(workspace())
+        .output()
+        .unwrap()
+}
+
+/// Every line of a journal is a whole record, and which seeds it holds.
+fn journal_seeds(journal: &std::path::Path) -> Vec<u64> {
+    let text = std::fs::read_to_string(journal).unwrap();
+    assert!(text.is_empty() || text.ends_with('\n'), "a torn last record was left");
+    let mut seeds: Vec<u64> = text
+        .lines()
+        .flat_map(|line| {
+            let record: serde_json::Value = serde_json::from_str(line).expect("every line is a record");
+            record["seeds"].as_array().unwrap().iter().map(|seed| seed.as_u64().unwrap()).collect::<Vec<_>>()
+        })
+        .collect();
+    seeds.sort_unstable();
+    seeds
+}
+
+/// A whole journal line that no longer parses (one byte changed) is an error that names the
+/// line and how to keep what is before it, not a record skipped in silence and appended after.
+#[test]
+fn a_changed_journal_record_is_named_not_skipped() {
+    let directory = scratch("changed-record", true);
+    let study = directory.join("study.toml");
+    std::fs::write(&study, small_study()).unwrap();
+    let out = directory.join("out");
+    let run = |extra: &[&str]| {
+        let mut arguments = vec!["study", path_str(&study), "--seeds", "3", "--quiet", "--out", path_str(&out)];
+        arguments.extend_from_slice(extra);
+        subsume(&arguments)
+    };
+    assert!(run(&[]).status.success());
+    let journal = out.join("runs.jsonl");
+    let mut changed = std::fs::read_to_string(&journal).unwrap();
+    let lines = changed.lines().count();
+    let last_brace = changed.rfind('}').unwrap();
+    changed.replace_range(last_brace..=last_brace, "]");
+    std::fs::write(&journal, &changed).unwrap();
+    let output = run(&["--resume"]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    let shown = text(&output);
+    assert!(shown.contains(&format!("runs.jsonl:{lines}: not a record")), "{shown}");
+    assert!(shown.contains(&format!("head -n {}", lines - 1)), "{shown}");
+    assert_eq!(std::fs::read_to_string(&journal).unwrap(), changed, "the journal is left as it was");
+}
+
+/// A journal that is a symbolic link is refused, and the file it names is not touched.
+#[cfg(unix)]
+#[test]
+fn a_journal_that_is_a_link_is_refused() {
+    let directory = scratch("linked-journal", true);
+    let study = directory.join("study.toml");
+    std::fs::write(&study, small_study()).unwrap();
+    let out = directory.join("out");
+    assert!(subsume(&["study", path_str(&study), "--seeds", "1", "--quiet", "--out", path_str(&out)]).status.success());
+    let victim = directory.join("victim.txt");
+    std::fs::write(&victim, "first line\nsecond line without end").unwrap();
+    std::fs::remove_file(out.join("runs.jsonl")).unwrap();
+    std::os::unix::fs::symlink(&victim, out.join("runs.jsonl")).unwrap();
+    let output = subsume(&["study", path_str(&study), "--seeds", "2", "--quiet", "--out", path_str(&out), "--resume"]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("not a regular file (a symbolic link)"), "{}", text(&output));
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "first line\nsecond line without end");
+}
+
+/// A full disk part way through a study stops it cleanly: the journal keeps only whole records
+/// (it is cut back to the last one, never appended to after a torn one), the process exits with
+/// an error that says how to go on rather than being killed by SIGXFSZ, and `--resume` then
+/// finishes with every seed once.
+#[cfg(unix)]
+#[test]
+fn a_full_disk_stops_a_study_with_a_whole_journal_and_a_way_to_resume() {
+    let directory = scratch("full-disk", true);
+    let study = directory.join("study.toml");
+    std::fs::write(&study, small_study()).unwrap();
+    let out = directory.join("out");
+    let arguments = ["study", path_str(&study), "--seeds", "40", "--quiet", "--out", path_str(&out)];
+    let output = subsume_with_file_limit(64, &arguments);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    let shown = text(&output);
+    assert!(shown.contains("--resume") && !shown.contains("panicked"), "{shown}");
+    let kept = journal_seeds(&out.join("runs.jsonl"));
+    assert!(kept.len() < 40, "the limit did not bite: {kept:?}");
+    let leftovers: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .map(|entry| entry.file_name().to_string_lossy().to_string())
+        .filter(|name| name.ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let mut resumed = arguments.to_vec();
+    resumed.push("--resume");
+    let output = subsume(&resumed);
+    assert!(output.status.success(), "{}", text(&output));
+    assert_eq!(journal_seeds(&out.join("runs.jsonl")), (1..=40).collect::<Vec<u64>>());
+}
+
+/// SIGTERM (what `timeout`, `docker stop` and a batch system's time limit send) is Ctrl-C: the
+/// finished seeds are kept, the resume command is printed, and the exit code is 130.
+#[cfg(unix)]
+#[test]
+fn sigterm_keeps_the_finished_seeds_and_says_how_to_resume() {
+    let directory = scratch("sigterm", true);
+    let study = directory.join("study.toml");
+    std::fs::write(&study, small_study().replace("steps = 100", "steps = 3000")).unwrap();
+    let out = directory.join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_subsume"))
+        .args(["study", path_str(&study), "--seeds", "2000", "--quiet", "--jobs", "1", "--out", path_str(&out)])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Once some seeds are done (the journal is written a batch at a time, or on the signal).
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let output = child.wait_with_output().unwrap();
+    let shown = text(&output);
+    assert_eq!(output.status.code(), Some(130), "{shown}");
+    assert!(shown.contains("interrupted:") && shown.contains("--resume"), "{shown}");
+    let kept = journal_seeds(&out.join("runs.jsonl"));
+    assert!(!kept.is_empty() && kept.len() < 2000, "{} seeds kept", kept.len());
+}
+
+/// `--resume` on a folder of finished results without a journal would overwrite them: refused.
+#[test]
+fn resume_without_a_journal_does_not_overwrite_results() {
+    let directory = scratch("resume-no-journal", true);
+    let study = directory.join("study.toml");
+    std::fs::write(&study, small_study()).unwrap();
+    let out = directory.join("out");
+    let run = |resume: bool| {
+        let mut arguments = vec!["study", path_str(&study), "--seeds", "1", "--quiet", "--out", path_str(&out)];
+        if resume {
+            arguments.push("--resume");
+        }
+        subsume(&arguments)
+    };
+    assert!(run(false).status.success());
+    std::fs::remove_file(out.join("runs.jsonl")).unwrap();
+    let before = std::fs::read(out.join("results.json")).unwrap();
+    let output = run(true);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("no journal of an interrupted run"), "{}", text(&output));
+    assert_eq!(std::fs::read(out.join("results.json")).unwrap(), before);
+}
+
+/// `merge` takes the output folder's lock, as `study` does.
+#[test]
+fn merge_takes_the_output_lock() {
+    let directory = scratch("merge-lock", true);
+    let study = directory.join("study.toml");
+    std::fs::write(&study, small_study()).unwrap();
+    let one = directory.join("one");
+    let output =
+        subsume(&["study", path_str(&study), "--seeds", "1", "--shard", "1/1", "--quiet", "--out", path_str(&one)]);
+    assert!(output.status.success(), "{}", text(&output));
+    let merged = directory.join("merged");
+    std::fs::create_dir_all(&merged).unwrap();
+    let lock = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(merged.join(".subsume.lock"))
+        .unwrap();
+    lock.try_lock().unwrap();
+    let journal = one.join("runs.jsonl");
+    let merge = || subsume(&["merge", path_str(&journal), "--study", path_str(&study), "--out", path_str(&merged)]);
+    let output = merge();
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("in use by another subsume run"), "{}", text(&output));
+    drop(lock);
+    let output = merge();
+    assert!(output.status.success(), "{}", text(&output));
+}
+
+/// With the trace too large for the disk, `run` still writes the tables and the JSON, and
+/// reports the one failure.
+#[cfg(unix)]
+#[test]
+fn every_output_of_a_run_is_tried_and_every_failure_reported() {
+    let directory = scratch("outputs", true);
+    let (trace, tables, json) = (directory.join("t.json"), directory.join("q.json"), directory.join("r.json"));
+    let output = subsume_with_file_limit(
+        200,
+        &[
+            "run",
+            "obelix3",
+            "--world",
+            "original",
+            "--trials",
+            "20",
+            "--trace",
+            path_str(&trace),
+            "--save-tables",
+            path_str(&tables),
+            "--json",
+            path_str(&json),
+        ],
+    );
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    let shown = text(&output);
+    assert!(shown.contains(&format!("cannot write {}", trace.display())), "{shown}");
+    assert!(shown.contains("2 of 3 outputs were written"), "{shown}");
+    assert!(tables.exists() && json.exists() && !trace.exists());
+    let leftovers = std::fs::read_dir(&directory)
+        .unwrap()
+        .flatten()
+        .filter(|entry| entry.file_name().to_string_lossy().ends_with(".tmp"))
+        .count();
+    assert_eq!(leftovers, 0);
+}
+
+/// `fmt` rewrites a file in place: hard links see the new text, the mode stays, and a file the
+/// user may not write is left as it is (with an error) even when its folder is writable.
+#[cfg(unix)]
+#[test]
+fn fmt_rewrites_in_place_and_respects_permissions() {
+    use std::os::unix::fs::PermissionsExt;
+    let directory = scratch("fmt-in-place", true);
+    let messy = std::fs::read_to_string(workspace().join("architectures/obelix3.arch")).unwrap().replace("    ", "  ");
+    let file = directory.join("a.arch");
+    std::fs::write(&file, &messy).unwrap();
+    std::fs::set_permissions(&file, std::fs::Permissions::from_mode(0o640)).unwrap();
+    let link = directory.join("linked.arch.txt");
+    std::fs::hard_link(&file, &link).unwrap();
+    let output = subsume(&["fmt", path_str(&file)]);
+    assert!(output.status.success(), "{}", text(&output));
+    let formatted = std::fs::read_to_string(&file).unwrap();
+    assert_ne!(formatted, messy);
+    assert_eq!(std::fs::read_to_string(&link).unwrap(), formatted, "the hard link sees the new text");
+    assert_eq!(std::fs::metadata(&file).unwrap().permissions().mode() & 0o777, 0o640);
+    let read_only = directory.join("b.arch");
+    std::fs::write(&read_only, &messy).unwrap();
+    std::fs::set_permissions(&read_only, std::fs::Permissions::from_mode(0o444)).unwrap();
+    let output = subsume(&["fmt", path_str(&read_only)]);
+    // Root may write any file; the refusal is only seen as another user.
+    let root = std::fs::OpenOptions::new().write(true).open(&read_only).is_ok();
+    if !root {
+        assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+        assert!(text(&output).contains("cannot write"), "{}", text(&output));
+        assert_eq!(std::fs::read_to_string(&read_only).unwrap(), messy);
+    }
+}
+
+/// A named pipe called `*.arch` (named, or met walking a folder) is refused at once, not read
+/// for ever, and a link that loops back up a folder ends the walk.
+#[cfg(unix)]
+#[test]
+fn pipes_are_refused_and_folder_loops_end() {
+    let directory = scratch("pipes-and-loops", true);
+    let fifo = directory.join("pipe.arch");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    std::fs::copy(workspace().join("architectures/obelix3.arch"), directory.join("a.arch")).unwrap();
+    std::os::unix::fs::symlink(&*directory, directory.join("loop")).unwrap();
+    for arguments in
+        [vec!["check", path_str(&fifo)], vec!["fmt", "--check", path_str(&fifo)], vec!["check", path_str(&directory)]]
+    {
+        let output = subsume(&arguments);
+        assert_eq!(output.status.code(), Some(1), "{arguments:?}: {}", text(&output));
+        assert!(text(&output).contains("a named pipe"), "{arguments:?}: {}", text(&output));
+    }
+    let output = subsume(&["check", path_str(&directory)]);
+    assert!(text(&output).contains("checked 2 files"), "{}", text(&output));
+    let output = subsume(&["run", path_str(&fifo), "--world", "original", "--steps", "10"]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("a named pipe"), "{}", text(&output));
+}
+
+/// Study values no study means are refused with the field at fault, before anything runs.
+#[test]
+fn nonsense_in_a_study_is_refused_at_its_field() {
+    let directory = scratch("study-nonsense", true);
+    let study = directory.join("study.toml");
+    let small = small_study();
+    let first_comparison = small.find("[[comparisons]]").unwrap();
+    let experiments_start = small.find("[[experiments]]").unwrap();
+    let no_experiments = format!("{}experiments = []\n", &small[..experiments_start]);
+    let cases: Vec<(String, &str, Option<&str>)> = vec![
+        (small.replace("published = 100.0", "published = nan"), "must be a finite number", Some("published = nan")),
+        (
+            small.replacen("title = ", "min_seeds = 0\ntitle = ", 1),
+            "`min_seeds` must be at least 6",
+            Some("min_seeds = 0"),
+        ),
+        (no_experiments, "a study needs at least one experiment", None),
+        (
+            format!(
+                "{}{}",
+                &small[..first_comparison],
+                &small[first_comparison..].replacen("b = \"three\"", "b = \"six\"", 1)
+            ),
+            "compared with itself",
+            None,
+        ),
+        (small.replacen("steps = 100", "steps = 1000000000", 1), "steps from 1 to", Some("steps = 1000000000")),
+    ];
+    for (study_text, expected, at_line) in cases {
+        std::fs::write(&study, &study_text).unwrap();
+        let output =
+            subsume(&["study", path_str(&study), "--seeds", "1", "--quiet", "--out", path_str(&directory.join("out"))]);
+        let shown = text(&output);
+        assert_eq!(output.status.code(), Some(1), "{expected}: {shown}");
+        assert!(shown.contains(expected), "{expected}: {shown}");
+        if let Some(at_line) = at_line {
+            let line = study_text.lines().position(|line| line.starts_with(at_line)).unwrap() + 1;
+            assert!(
+                shown.contains(&format!("study.toml:{line}:")),
+                "{expected}: the caret is not on line {line}: {shown}"
+            );
+        }
+    }
+    std::fs::write(&study, &small).unwrap();
+    for (seeds, expected) in
+        [("9", "seed 9 is not among the 2 seeds"), ("1,1", "seed 1 is given twice"), ("0", "numbered from 1")]
+    {
+        let output = subsume(&[
+            "study",
+            path_str(&study),
+            "--seeds",
+            "2",
+            "--quiet",
+            "--replay-seeds",
+            seeds,
+            "--out",
+            path_str(&directory.join("out")),
+        ]);
+        // A list that is not one is clap's usage error (2); a seed outside the run, the run's (1).
+        assert!(matches!(output.status.code(), Some(1 | 2)), "{seeds}: {}", text(&output));
+        assert!(text(&output).contains(expected), "{seeds}: {}", text(&output));
+    }
+    let output = subsume(&["ab", "obelix3", "obelix6", "--world", "original", "--seeds", "3", "--min-seeds", "2"]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("--min-seeds must be at least 6"), "{}", text(&output));
+}
+
+/// A resume asked for fewer seeds than the journal holds names the seeds it cannot use.
+#[test]
+fn resuming_with_fewer_seeds_names_the_extra_ones() {
+    let directory = scratch("fewer-seeds", true);
+    let study = directory.join("study.toml");
+    std::fs::write(&study, small_study()).unwrap();
+    let out = directory.join("out");
+    let run = |seeds: &str, resume: bool| {
+        let mut arguments = vec!["study", path_str(&study), "--seeds", seeds, "--quiet", "--out", path_str(&out)];
+        if resume {
+            arguments.push("--resume");
+        }
+        subsume(&arguments)
+    };
+    assert!(run("4", false).status.success());
+    let output = run("2", true);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("also hold seeds 3, 4") && text(&output).contains("--seeds 4"), "{}", text(&output));
+}
+
+/// Names, values and files that are not what they claim: a world named with a NUL, a robot
+/// whose forward action turns, a table file without a checksum (loaded only when asked), an
+/// override with two values, and a clustering conflict said once, without "error: error".
+#[test]
+fn small_nonsense_is_refused_with_plain_words() {
+    let directory = scratch("small-nonsense", true);
+    let world = directory.join("w.toml");
+    std::fs::write(
+        &world,
+        std::fs::read_to_string(workspace().join("worlds/original.toml"))
+            .unwrap()
+            .replace("name = \"original\"", "name = \"a\\u0000b\""),
+    )
+    .unwrap();
+    let output = subsume(&["run", "obelix3", "--world", path_str(&world), "--steps", "10"]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("one line of 1 to 200 printable characters"), "{}", text(&output));
+
+    std::fs::create_dir_all(directory.join("robots")).unwrap();
+    let profile = std::fs::read_to_string(workspace().join("robots/obelix.toml")).unwrap();
+    std::fs::write(
+        directory.join("robots/obelix.toml"),
+        profile.replace("forward_action = \"forward\"", "forward_action = \"left22\""),
+    )
+    .unwrap();
+    let architecture = directory.join("a.arch");
+    std::fs::copy(workspace().join("architectures/obelix3.arch"), &architecture).unwrap();
+    let output = subsume(&["check", path_str(&architecture)]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("the forward action must move straight ahead"), "{}", text(&output));
+
+    let tables = directory.join("q.json");
+    let output =
+        subsume(&["run", "obelix3", "--world", "original", "--steps", "10", "--save-tables", path_str(&tables)]);
+    assert!(output.status.success(), "{}", text(&output));
+    let mut file: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&tables).unwrap()).unwrap();
+    file["version"] = serde_json::json!(1);
+    file.as_object_mut().unwrap().remove("checksum");
+    std::fs::write(&tables, serde_json::to_string(&file).unwrap()).unwrap();
+    let load = |extra: &[&str]| {
+        let mut arguments =
+            vec!["run", "obelix3", "--world", "original", "--steps", "10", "--load-tables", path_str(&tables)];
+        arguments.extend_from_slice(extra);
+        subsume(&arguments)
+    };
+    let output = load(&[]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("carries no checksum"), "{}", text(&output));
+    assert!(load(&["--allow-unsigned"]).status.success());
+
+    let output = subsume(&["run", "obelix3", "--world", "original", "--steps", "10", "--set", "learner.beta=0.5 0.3"]);
+    assert!(
+        text(&output).contains("a setting takes one value") && !text(&output).contains("end of the file"),
+        "{}",
+        text(&output)
+    );
+    let output = subsume(&[
+        "run",
+        "obelix3_clustering",
+        "--world",
+        "original",
+        "--steps",
+        "10",
+        "--set",
+        "learner.generalize=hamming(1)",
+    ]);
+    assert!(text(&output).contains("(E0502)") && !text(&output).contains("error: error"), "{}", text(&output));
+}
+
+/// A character the language has no use for gets the caret, and no control character of a
+/// file reaches the terminal.
+#[test]
+fn a_foreign_character_gets_the_caret_and_control_characters_stay_off_the_terminal() {
+    let directory = scratch("foreign-characters", true);
+    let file = directory.join("a.arch");
+    let text_with = |name: &str| {
+        std::fs::read_to_string(workspace().join("architectures/obelix3.arch"))
+            .unwrap()
+            .replace("behavior finder", &format!("behavior {name}"))
+    };
+    for (name, column_of) in [("fïnder", "ï"), ("fi\u{0}nder", "\u{0}"), ("fi\u{1b}[31mnder", "\u{1b}")] {
+        let source = text_with(name);
+        std::fs::write(&file, &source).unwrap();
+        let output = subsume(&["check", path_str(&file)]);
+        let shown = text(&output);
+        assert_eq!(output.status.code(), Some(1), "{shown}");
+        assert!(!shown.contains('\u{0}') && !shown.contains('\u{1b}'), "{shown:?}");
+        let line_text = source.lines().find(|line| line.contains(name)).unwrap();
+        let line = source.lines().position(|line| line.contains(name)).unwrap() + 1;
+        let column = line_text[..line_text.find(column_of).unwrap()].chars().count() + 1;
+        assert!(shown.contains(&format!("a.arch:{line}:{column}")), "{name:?}: {shown}");
+    }
+}

@@ -247,6 +247,105 @@ fn a_closed_connection_ends_the_server_without_a_panic() {
     assert!(status.code().is_some(), "the server exits rather than being killed by a signal");
 }
 
+/// A frame past the cap (here 70 MB against 64 MiB) is skipped without the server holding it
+/// or dying, the editor's log says so in a bounded line, and the next request is answered.
+#[test]
+fn an_oversized_or_broken_frame_is_skipped_and_the_server_answers_on() {
+    let mut editor = Editor::start();
+    let huge = 70usize << 20;
+    write!(editor.stdin, "Content-Length: {huge}\r\n\r\n").unwrap();
+    let block = vec![b'x'; 1 << 20];
+    for _ in 0..70 {
+        editor.stdin.write_all(&block).unwrap();
+    }
+    write!(editor.stdin, "Content-Length: 9\r\n\r\n{{\"broken\"").unwrap();
+    editor.stdin.flush().unwrap();
+    let logged = editor.wait_for("a log line", |message| message["method"] == json!("window/logMessage"));
+    let text = logged["params"]["message"].as_str().unwrap();
+    assert!(text.contains(&format!("a frame of {huge} bytes was skipped")), "{text}");
+    let logged = editor.wait_for("a log line", |message| message["method"] == json!("window/logMessage"));
+    assert!(logged["params"]["message"].as_str().unwrap().len() < 600);
+    editor.notify(
+        "textDocument/didOpen",
+        json!({"textDocument": {"uri": URI, "languageId": "subsume", "version": 1, "text": THREE_ERRORS}}),
+    );
+    assert_eq!(editor.diagnostics().len(), 3);
+}
+
+/// After `shutdown` every request is refused with InvalidRequest, as is a second `initialize`
+/// before it; `exit` then ends the server with 0, and without `exit` it ends by itself.
+#[test]
+fn shutdown_and_initialize_are_answered_as_the_protocol_says() {
+    let mut editor = Editor::start();
+    let again = editor.request("initialize", json!({"processId": null, "rootUri": null, "capabilities": {}}));
+    assert_eq!(again["error"]["code"], json!(-32600), "{again}");
+    assert_eq!(editor.request("shutdown", json!(null))["result"], json!(null));
+    let after = editor
+        .request("textDocument/hover", json!({"textDocument": {"uri": URI}, "position": {"line": 0, "character": 0}}));
+    assert_eq!(after["error"]["code"], json!(-32600), "{after}");
+    editor.notify("exit", json!(null));
+    assert_eq!(editor.child.wait().unwrap().code(), Some(0));
+
+    // No `exit`, and the pipe kept open: the server still ends.
+    let mut editor = Editor::start();
+    editor.request("shutdown", json!(null));
+    let started = std::time::Instant::now();
+    loop {
+        if let Some(status) = editor.child.try_wait().unwrap() {
+            assert_eq!(status.code(), Some(0));
+            break;
+        }
+        assert!(started.elapsed() < Duration::from_secs(60), "the server waits for `exit` for ever");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    drop(editor.stdin);
+}
+
+/// A file with a byte-order mark and one with old Mac line ends get the diagnostics
+/// `subsume check` gives them, at the same lines and columns.
+#[test]
+fn marked_and_cr_only_files_get_what_check_gives_them() {
+    let folder = std::env::temp_dir().join(format!("subsume-lsp-normal-{}", std::process::id()));
+    std::fs::create_dir_all(&folder).unwrap();
+    for (name, text) in
+        [("marked.arch", format!("\u{feff}{THREE_ERRORS}")), ("old-mac.arch", THREE_ERRORS.replace('\n', "\r"))]
+    {
+        let path = folder.join(name);
+        std::fs::write(&path, &text).unwrap();
+        let checked = Command::new(env!("CARGO_BIN_EXE_subsume"))
+            .args(["check", "--message-format", "json"])
+            .arg(&path)
+            .output()
+            .unwrap();
+        let from_check: Vec<(u64, u64)> = String::from_utf8_lossy(&checked.stdout)
+            .lines()
+            .filter_map(|line| serde_json::from_str::<Value>(line).ok())
+            .filter(|value| value["code"].is_string())
+            .map(|value| (value["start"]["line"].as_u64().unwrap() - 1, value["start"]["column"].as_u64().unwrap() - 1))
+            .collect();
+        assert_eq!(from_check.len(), 3, "{name}: {}", String::from_utf8_lossy(&checked.stdout));
+        let mut editor = Editor::start();
+        let uri = format!("file://{}", path.display());
+        editor.notify(
+            "textDocument/didOpen",
+            json!({"textDocument": {"uri": uri, "languageId": "subsume", "version": 1, "text": text}}),
+        );
+        let from_server: Vec<(u64, u64)> = editor
+            .diagnostics()
+            .iter()
+            .map(|diagnostic| {
+                let start = &diagnostic["range"]["start"];
+                let line = start["line"].as_u64().unwrap();
+                // The editor's first line holds the mark before the text; check counts from the text.
+                let shift = u64::from(line == 0 && name == "marked.arch");
+                (line, start["character"].as_u64().unwrap() - shift)
+            })
+            .collect();
+        assert_eq!(from_server, from_check, "{name}");
+    }
+    let _ = std::fs::remove_dir_all(&folder);
+}
+
 /// The crates' declared dependencies, as `cargo metadata` reads them: the language server
 /// protocol's crates are dependencies of `subsume-lsp` alone, and it builds on the language
 /// crate only (no runtime, no command line).

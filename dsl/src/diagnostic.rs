@@ -78,6 +78,8 @@ pub enum Code {
     MissingOtherwise,
     /// Cases written after `otherwise`, which can never be chosen.
     UnreachableCase,
+    /// `action in { }`: a test of no action, which never holds.
+    EmptyActionSet,
     /// A learned behavior without a reward list.
     MissingReward,
     /// A parameter outside its range.
@@ -110,6 +112,7 @@ impl Code {
         Code::MisplacedExpired,
         Code::BadPrev,
         Code::UnreducedSonar,
+        Code::EmptyActionSet,
         Code::DuplicateBehavior,
         Code::DuplicateLet,
         Code::LetCycle,
@@ -152,6 +155,7 @@ impl Code {
             Code::MisplacedExpired => "E0108",
             Code::BadPrev => "E0109",
             Code::UnreducedSonar => "E0110",
+            Code::EmptyActionSet => "W0111",
             Code::DuplicateBehavior => "E0201",
             Code::DuplicateLet => "E0202",
             Code::LetCycle => "E0203",
@@ -268,23 +272,37 @@ pub fn render(diagnostic: &Diagnostic, source: &SourceFile, colour: Colour) -> S
         Severity::Error => Level::Error,
         Severity::Warning => Level::Warning,
     };
-    let start = floor_char_boundary(&source.text, diagnostic.span.start.min(source.text.len()));
-    let end = floor_char_boundary(&source.text, diagnostic.span.end.min(source.text.len())).max(start);
-    let mut snippet = Snippet::source(&source.text).origin(&source.name).line_start(1).fold(true);
+    let clamp = |span: Span| {
+        let start = floor_char_boundary(&source.text, span.start.min(source.text.len()));
+        (start, floor_char_boundary(&source.text, span.end.min(source.text.len())).max(start))
+    };
+    // The main span first, then the related ones; a secondary label is drawn with `-` and no
+    // level prefix (annotate-snippets gives only error and warning annotations no prefix; a
+    // warning one is drawn with `-`).
+    let mut marks: Vec<(usize, usize, Level, &str)> = Vec::new();
+    let (start, end) = clamp(diagnostic.span);
+    marks.push((start, end, level, &diagnostic.label));
+    for (span, label) in &diagnostic.related {
+        let (start, end) = clamp(*span);
+        marks.push((start, end, Level::Warning, label));
+    }
+    let shown_text = crate::source::printable(&source.text);
+    let title = crate::source::printable(&diagnostic.message);
+    let mut message = level.title(&title).id(diagnostic.code.as_str());
     // annotate-snippets needs a non-empty text to place a caret; an empty file has only the title.
     if !source.text.is_empty() {
-        snippet = snippet.annotation(level.span(start..end).label(&diagnostic.label));
-        for (span, label) in &diagnostic.related {
-            let start = floor_char_boundary(&source.text, span.start.min(source.text.len()));
-            let end = floor_char_boundary(&source.text, span.end.min(source.text.len())).max(start);
-            // A secondary label is drawn with `-` and no level prefix (annotate-snippets gives
-            // only error and warning annotations no prefix; a warning one is drawn with `-`).
-            snippet = snippet.annotation(Level::Warning.span(start..end).label(label));
+        for window in snippet_windows(source, &marks) {
+            let mut snippet = Snippet::source(&shown_text[window.start..window.end])
+                .origin(&source.name)
+                .line_start(window.line)
+                .fold(true);
+            for (start, end, level, label) in &marks[..] {
+                if *start >= window.start && *end <= window.end {
+                    snippet = snippet.annotation(level.span(start - window.start..end - window.start).label(label));
+                }
+            }
+            message = message.snippet(snippet);
         }
-    }
-    let mut message = level.title(&diagnostic.message).id(diagnostic.code.as_str());
-    if !source.text.is_empty() {
-        message = message.snippet(snippet);
     }
     for hint in &diagnostic.hints {
         message = message.footer(Level::Help.title(hint));
@@ -296,8 +314,83 @@ pub fn render(diagnostic: &Diagnostic, source: &SourceFile, colour: Colour) -> S
     text
 }
 
+/// A stretch of whole lines of a source shown as one snippet: bytes `start..end`, the first
+/// of them on line `line`.
+struct SnippetWindow {
+    start: usize,
+    end: usize,
+    line: usize,
+}
+
+/// chosen: marks more than this many lines apart are shown as separate snippets of the file,
+/// as rustc shows far-apart labels.
+const LINES_BETWEEN_SNIPPETS: usize = 12;
+
+/// The windows of whole lines that show `marks`: only the lines around them, so that drawing a
+/// diagnostic costs its lines, not the file's (50,000 diagnostics of a 750 KB file took minutes
+/// when each was drawn over the whole text). Marks close together share a window.
+fn snippet_windows(source: &SourceFile, marks: &[(usize, usize, Level, &str)]) -> Vec<SnippetWindow> {
+    let text = &source.text;
+    let line_start = |offset: usize| text[..offset].rfind('\n').map_or(0, |at| at + 1);
+    let line_end = |offset: usize| text[offset..].find('\n').map_or(text.len(), |at| offset + at);
+    let mut ranges: Vec<(usize, usize)> = marks.iter().map(|(start, end, _, _)| (*start, *end)).collect();
+    ranges.sort_unstable();
+    let mut windows: Vec<SnippetWindow> = Vec::new();
+    for (start, end) in ranges {
+        let (first, _) = source.line_column(start);
+        match windows.last_mut() {
+            Some(window)
+                if window.end >= start || first <= source.line_column(window.end).0 + LINES_BETWEEN_SNIPPETS =>
+            {
+                window.end = window.end.max(line_end(end));
+            }
+            _ => windows.push(SnippetWindow { start: line_start(start), end: line_end(end), line: first }),
+        }
+    }
+    // The window of the main mark (the first) leads, so that `-->` names where the problem is.
+    if let Some(main) = windows.iter().position(|window| window.start <= marks[0].0 && marks[0].1 <= window.end) {
+        let first = windows.remove(main);
+        windows.insert(0, first);
+    }
+    windows
+}
+
 /// The `path:line:col` of a diagnostic, for one-line summaries and machine consumers.
 pub fn location(diagnostic: &Diagnostic, source: &SourceFile) -> String {
     let (line, column) = source.line_column(diagnostic.span.start);
     format!("{}:{}:{}", source.name, line, column)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A diagnostic is drawn from the lines around its marks: far-apart marks get a snippet
+    /// each (the main one first), marks close together share one, and the lines between far
+    /// marks are not part of the drawing.
+    #[test]
+    fn far_apart_marks_are_drawn_as_separate_snippets_of_their_own_lines() {
+        let mut text = String::from("first line\n");
+        for index in 0..1000 {
+            text.push_str(&format!("filler {index}\n"));
+        }
+        text.push_str("last line\n");
+        let source = SourceFile::new("f.arch", text.clone());
+        let first = text.find("first").unwrap();
+        let last = text.find("last").unwrap();
+        let diagnostic = Diagnostic::new(Code::DuplicateBehavior, Span::new(last, last + 4), "twice")
+            .with_label("second")
+            .with_related(Span::new(first, first + 5), "first here");
+        let drawn = render(&diagnostic, &source, Colour::Plain);
+        let main = drawn.find("--> f.arch:1002:1").expect(&drawn);
+        let related = drawn.find("::: f.arch:1:1").expect(&drawn);
+        assert!(main < related, "{drawn}");
+        assert!(!drawn.contains("filler"), "{drawn}");
+        let near = text.find("filler 3").unwrap();
+        let diagnostic = Diagnostic::new(Code::DuplicateBehavior, Span::new(near, near + 6), "twice")
+            .with_related(Span::new(first, first + 5), "first here");
+        let drawn = render(&diagnostic, &source, Colour::Plain);
+        assert!(!drawn.contains(":::"), "{drawn}");
+        assert!(drawn.contains("filler 3") && !drawn.contains("filler 4"), "{drawn}");
+    }
 }

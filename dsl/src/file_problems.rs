@@ -85,11 +85,12 @@ impl FileProblems {
             Colour::Plain => Renderer::plain(),
             Colour::Terminal => Renderer::styled(),
         };
-        let text = &self.source.text;
+        let text = &*crate::source::printable(&self.source.text);
         let mut rendered = Vec::new();
         for problem in &self.problems {
             let label = if problem.field.is_empty() { String::new() } else { format!("in `{}`", problem.field) };
-            let mut message = Level::Error.title(&problem.message);
+            let title = crate::source::printable(&problem.message);
+            let mut message = Level::Error.title(&title);
             let span = problem.span.filter(|_| !text.is_empty());
             if let Some(span) = span {
                 let start = floor_char_boundary(text, span.start.min(text.len()));

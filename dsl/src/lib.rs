@@ -44,6 +44,7 @@ pub mod plan;
 pub mod robot;
 pub mod source;
 pub mod suggest;
+pub mod user_file;
 pub mod validate;
 
 use diagnostic::{Code, Diagnostic};
@@ -104,23 +105,6 @@ fn breaks_the_graph(code: Code) -> bool {
             | Code::UnknownRobot
             | Code::MissingRobot
     )
-}
-
-/// A file's text as the grammar reads it: without a leading byte-order mark, and with old Mac
-/// (CR-only) line endings made newlines, so that positions in diagnostics match what an
-/// editor shows. CRLF is left as it is (the grammar reads it).
-fn normalise_text(text: &str) -> String {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut normal = String::with_capacity(text.len());
-    let mut characters = text.chars().peekable();
-    while let Some(character) = characters.next() {
-        if character == '\r' && characters.peek() != Some(&'\n') {
-            normal.push('\n');
-        } else {
-            normal.push(character);
-        }
-    }
-    normal
 }
 
 /// A file that compiled: its plan, the robot profile it was resolved against, and any warnings.
@@ -185,7 +169,7 @@ pub fn compile_str(name: &str, text: &str) -> Result<Checked, Failed> {
 pub fn compile_path(path: impl AsRef<std::path::Path>) -> Result<Checked, Failed> {
     let path = path.as_ref();
     let name = path.display().to_string();
-    match std::fs::read(path) {
+    match user_file::read_bytes(path) {
         Ok(bytes) => {
             let (source, compiled) = compile_bytes(&name, &bytes, &ProfileLibrary::for_architecture(path));
             checked_or_failed(source, compiled)
@@ -206,7 +190,7 @@ pub fn compile_path(path: impl AsRef<std::path::Path>) -> Result<Checked, Failed
 /// text, or the diagnostic that stops the file from being read (not UTF-8, a syntax error).
 pub fn format_bytes(name: &str, bytes: &[u8]) -> Result<String, Failed> {
     let text = match std::str::from_utf8(bytes) {
-        Ok(text) => normalise_text(text),
+        Ok(text) => source::normalise_text(text),
         Err(_) => {
             let (source, compiled) = compile_bytes(name, bytes, &ProfileLibrary::default());
             return Err(Failed { source, diagnostics: compiled.diagnostics });
@@ -221,7 +205,7 @@ pub fn format_bytes(name: &str, bytes: &[u8]) -> Result<String, Failed> {
 pub fn compile_bytes(name: &str, bytes: &[u8], profiles: &ProfileLibrary) -> (SourceFile, Compiled) {
     match std::str::from_utf8(bytes) {
         Ok(text) => {
-            let source = SourceFile::new(name, normalise_text(text));
+            let source = SourceFile::new(name, source::normalise_text(text));
             let compiled = compile(&source, profiles);
             (source, compiled)
         }

@@ -116,10 +116,10 @@ pub fn check_overridden_plan(plan: &Plan) -> Result<(), String> {
         if let Control::Learned(settings) = &behavior.control {
             if matches!(settings.method, Method::Clustering { .. }) && settings.generalize != Generalize::None {
                 return Err(format!(
-                    "error[{}]: behavior `{}` would combine `method = clustering(..)` with `generalize`; \
+                    "behavior `{}` would combine `method = clustering(..)` with `generalize` ({}); \
                      add `--set learner.generalize=none`",
-                    Code::GeneralizeWithClustering.as_str(),
-                    behavior.name
+                    behavior.name,
+                    Code::GeneralizeWithClustering.as_str()
                 ));
             }
         }

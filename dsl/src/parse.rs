@@ -127,6 +127,9 @@ fn syntax_error(error: pest::error::Error<Rule>, text: &str) -> Diagnostic {
     if let Some(diagnostic) = unclosed_brace(text, span.start) {
         return diagnostic;
     }
+    if let Some(diagnostic) = foreign_character(text, span.start) {
+        return diagnostic;
+    }
     let found = &text[span.start.min(text.len())..];
     // Operators of other languages: say the word this one uses.
     let operator = [("&&", "and"), ("||", "or"), ("!", "not"), ("&", "and"), ("|", "or")]
@@ -144,6 +147,36 @@ fn syntax_error(error: pest::error::Error<Rule>, text: &str) -> Diagnostic {
         }
     };
     Diagnostic::new(Code::SyntaxError, span, message).with_label("here").with_optional_hint(hint)
+}
+
+/// A character the language has no use for outside a comment (anything but printable ASCII
+/// and whitespace: `fïnd`, a NUL) on the line where parsing stopped, at or after the place it
+/// stopped: the grammar fails at the start of the item (`behavior`), but the character is
+/// what to fix, so the caret goes there.
+fn foreign_character(text: &str, stopped: usize) -> Option<Diagnostic> {
+    let stopped = crate::source::floor_char_boundary(text, stopped.min(text.len()));
+    let line_start = text[..stopped].rfind('\n').map_or(0, |at| at + 1);
+    let line_end = text[stopped..].find('\n').map_or(text.len(), |at| stopped + at);
+    let line = &text[line_start..line_end];
+    let code_end = line_start + crate::source::comment_start(line).unwrap_or(line.len());
+    if stopped >= code_end {
+        return None;
+    }
+    let (offset, character) = text[stopped..code_end]
+        .char_indices()
+        .find(|(_, character)| !(character.is_ascii_graphic() || *character == ' ' || *character == '\t'))?;
+    let at = stopped + offset;
+    let span = Span::new(at, at + character.len_utf8());
+    let shown = if character.is_control() || character.is_whitespace() {
+        format!("U+{:04X}", u32::from(character))
+    } else {
+        format!("`{character}` (U+{:04X})", u32::from(character))
+    };
+    Some(
+        Diagnostic::new(Code::SyntaxError, span, format!("{shown} cannot appear outside a comment"))
+            .with_label("not part of the language")
+            .with_hint("names are ASCII letters, digits and `_`; other text belongs in a `#` comment"),
+    )
 }
 
 /// Where the file's items start again (`behavior`, `let`, ...) while a `{` before them is still
@@ -470,7 +503,17 @@ pub(crate) fn parse_value(text: &str) -> Result<Value, Diagnostic> {
     if let Some(diagnostic) = check_nesting(text) {
         return Err(diagnostic);
     }
-    let mut pairs = ArchitectureParser::parse(Rule::value_only, text).map_err(|error| syntax_error(error, text))?;
+    let mut pairs = ArchitectureParser::parse(Rule::value_only, text).map_err(|error| {
+        // A value is not a file: where the grammar wanted the end of the input, the value
+        // ended and something followed it.
+        let mut diagnostic = syntax_error(error, text);
+        if diagnostic.message.contains("the end of the file") {
+            diagnostic.message = "a setting takes one value; this follows it".to_string();
+            diagnostic.label = "after the value".to_string();
+            diagnostic.hints = vec!["write one number, name or call, such as `0.3`, `sparse` or `hamming(2)`".into()];
+        }
+        diagnostic
+    })?;
     let value = pairs.next().and_then(|pair| pair.into_inner().next()).expect("value_only holds one value");
     Ok(build_value(value))
 }

@@ -235,12 +235,28 @@ impl RobotProfile {
                 );
             }
         }
-        if self.action_index(&self.forward_action).is_none() {
-            let names: Vec<&str> = self.actions.iter().map(|action| action.name.as_str()).collect();
-            fail(
-                "forward_action",
-                format!("`{}` is not one of the actions ({})", self.forward_action, names.join(", ")),
-            );
+        match self.action_index(&self.forward_action) {
+            None => {
+                let names: Vec<&str> = self.actions.iter().map(|action| action.name.as_str()).collect();
+                fail(
+                    "forward_action",
+                    format!("`{}` is not one of the actions ({})", self.forward_action, names.join(", ")),
+                );
+            }
+            // `forward` in the rewards and the distance travelled mean this action: it must go
+            // straight ahead.
+            Some(index) if !(self.actions[index].forward_in > 0.0 && self.actions[index].turn_deg == 0.0) => {
+                let action = &self.actions[index];
+                fail(
+                    "forward_action",
+                    format!(
+                        "`{}` {}, but the forward action must move straight ahead (forward_in > 0, turn_deg = 0)",
+                        action.name,
+                        action.motion()
+                    ),
+                );
+            }
+            Some(_) => {}
         }
         if self.sonar.units.is_empty() {
             fail("sonar.units", "list at least one sonar unit".into());
@@ -485,7 +501,7 @@ impl ProfileLibrary {
 
 fn load_profile_file(path: &Path) -> Result<RobotProfile, FileProblems> {
     let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path)
+    let text = crate::user_file::read_text(path)
         .map_err(|error| FileProblems::whole_file(&origin, format!("cannot read it: {error}")))?;
     RobotProfile::from_toml(&origin, &text)
 }

@@ -29,7 +29,7 @@ impl Document {
         let path = file_path(&uri);
         let mut document = Document {
             uri,
-            lines: LineIndex::new(""),
+            lines: LineIndex::new("", 0),
             text: String::new(),
             path,
             outline: None,
@@ -41,8 +41,13 @@ impl Document {
         document
     }
 
+    /// Takes the editor's text as the compiler reads a file (`subsume check` and the server
+    /// must agree): without a byte-order mark, CR-only line ends made newlines. Positions stay
+    /// the editor's: a kept mark is one unit on the first line (`LineIndex`).
     pub fn update(&mut self, text: String) {
-        self.lines = LineIndex::new(&text);
+        let marked = text.starts_with('\u{feff}');
+        let text = subsume_dsl::source::normalise_text(&text);
+        self.lines = LineIndex::new(&text, u32::from(marked));
         self.text = text;
         self.outline = outline(&self.text);
         if let Some(outline) = &self.outline {

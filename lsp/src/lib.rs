@@ -9,13 +9,14 @@ mod document;
 mod hover;
 mod navigation;
 mod positions;
+mod transport;
 mod vocabulary;
 mod words;
 
 use document::Document;
 use lsp_server::{Connection, ErrorCode, Message, Notification, Request, Response};
 use lsp_types::notification::{
-    DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, Notification as _, PublishDiagnostics,
+    DidChangeTextDocument, DidCloseTextDocument, DidOpenTextDocument, LogMessage, Notification as _, PublishDiagnostics,
 };
 use lsp_types::request::{
     Completion, DocumentSymbolRequest, Formatting, GotoDefinition, HoverRequest, References, Request as _,
@@ -29,7 +30,7 @@ use std::collections::HashMap;
 use std::process::ExitCode;
 
 pub fn run() -> Result<ExitCode, String> {
-    let (connection, io_threads) = Connection::stdio();
+    let (connection, transport) = transport::stdio();
     let capabilities = ServerCapabilities {
         text_document_sync: Some(TextDocumentSyncCapability::Kind(TextDocumentSyncKind::FULL)),
         hover_provider: Some(HoverProviderCapability::Simple(true)),
@@ -50,9 +51,13 @@ pub fn run() -> Result<ExitCode, String> {
     let mut server = Server { documents: HashMap::new() };
     let result = server.serve(&connection);
     drop(connection);
-    io_threads.join().map_err(|error| format!("the editor's connection failed: {error}"))?;
-    result.map(|()| ExitCode::SUCCESS)
+    transport.finish();
+    result
 }
+
+/// chosen: how long the server waits for `exit` after `shutdown` before it ends anyway: an
+/// editor that never sends it (and keeps the pipe open) must not leave a process behind.
+const EXIT_WAIT: std::time::Duration = std::time::Duration::from_secs(5);
 
 struct Server {
     /// The open documents by URI.
@@ -60,19 +65,55 @@ struct Server {
 }
 
 impl Server {
-    fn serve(&mut self, connection: &Connection) -> Result<(), String> {
+    /// Serves until `exit` (exit code 0 after `shutdown`, 1 without, as the protocol says), the
+    /// end of the input, or [`EXIT_WAIT`] after `shutdown`.
+    fn serve(&mut self, connection: &Connection) -> Result<ExitCode, String> {
         let send = |message: Message| {
             connection.sender.send(message).map_err(|_| "the editor closed the connection".to_string())
         };
-        for message in &connection.receiver {
+        let mut shut_down = false;
+        loop {
+            let message = if shut_down {
+                match connection.receiver.recv_timeout(EXIT_WAIT) {
+                    Ok(message) => message,
+                    Err(_) => return Ok(ExitCode::SUCCESS),
+                }
+            } else {
+                match connection.receiver.recv() {
+                    Ok(message) => message,
+                    Err(_) => return Ok(ExitCode::SUCCESS),
+                }
+            };
             match message {
                 Message::Request(request) => {
-                    if connection.handle_shutdown(&request).map_err(|error| error.to_string())? {
-                        return Ok(());
-                    }
-                    send(Message::Response(self.respond(request)))?;
+                    let refused = |message: &str| {
+                        Response::new_err(request.id.clone(), ErrorCode::InvalidRequest as i32, message.to_string())
+                    };
+                    let response = if shut_down {
+                        refused("the server is shutting down: only `exit` is answered now")
+                    } else if request.method == "shutdown" {
+                        shut_down = true;
+                        Response::new_ok(request.id.clone(), ())
+                    } else if request.method == "initialize" {
+                        refused("the server is already initialized")
+                    } else {
+                        self.respond(request)
+                    };
+                    send(Message::Response(response))?;
+                }
+                Message::Notification(notification) if notification.method == "exit" => {
+                    return Ok(if shut_down { ExitCode::SUCCESS } else { ExitCode::from(1) });
+                }
+                Message::Notification(notification) if notification.method == transport::TRANSPORT_PROBLEM => {
+                    // What the reader refused goes to the editor's log, where its user looks.
+                    let message = notification.params.as_str().unwrap_or_default().to_string();
+                    let params = lsp_types::LogMessageParams { typ: lsp_types::MessageType::WARNING, message };
+                    send(Message::Notification(Notification::new(LogMessage::METHOD.to_string(), params)))?;
                 }
                 Message::Notification(notification) => {
+                    if shut_down {
+                        continue;
+                    }
                     if let Some(published) = self.notice(notification) {
                         send(Message::Notification(published))?;
                     }
@@ -80,7 +121,6 @@ impl Server {
                 Message::Response(_) => {}
             }
         }
-        Ok(())
     }
 
     /// A document opened, changed or closed; returns the diagnostics to publish.

@@ -8,7 +8,7 @@ use common::{setup, shipped};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use subsume_dsl::robot::{ProfileLibrary, RobotProfile, BUILTIN_PROFILES};
-use subsume_runtime::run::experiment::{ExperimentSetup, NamedText};
+use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, TablesText, UnsignedTables};
 use subsume_runtime::run::tables_file::TablesFile;
 use subsume_runtime::run::trace::Trace;
 use subsume_runtime::run::Experiment;
@@ -126,7 +126,7 @@ proptest! {
             profile: compiled.profile.unwrap(),
             world: NamedText { origin: "world.toml", text: &world },
             overrides: &[],
-            tables: Some(NamedText { origin: "fuzz.json", text: &text }),
+            tables: Some(TablesText { file: NamedText { origin: "fuzz.json", text: &text }, unsigned: UnsignedTables::Refuse }),
             trials: 1,
             steps: 5,
         });

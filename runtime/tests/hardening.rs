@@ -146,7 +146,7 @@ fn a_byte_order_mark_or_old_mac_line_endings_compile_like_the_plain_file() {
 
 #[test]
 fn table_files_out_of_bounds_are_refused() {
-    use subsume_runtime::run::experiment::{ExperimentSetup, NamedText};
+    use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, TablesText, UnsignedTables};
     use subsume_runtime::run::Experiment;
     let architecture =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../architectures/obelix3_clustering.arch"))
@@ -154,13 +154,13 @@ fn table_files_out_of_bounds_are_refused() {
     let world = original();
     let compiled = subsume_dsl::compile(&SourceFile::new("c.arch", architecture.as_str()), &ProfileLibrary::default());
     let (plan, profile) = (compiled.plan.unwrap(), compiled.profile.unwrap());
-    let setup = |tables: &str| {
+    let setup_with = |tables: &str, unsigned: UnsignedTables| {
         Experiment::new(ExperimentSetup {
             plan: plan.clone(),
             profile: profile.clone(),
             world: NamedText { origin: "w.toml", text: &world },
             overrides: &[],
-            tables: Some(NamedText { origin: "t.json", text: tables }),
+            tables: Some(TablesText { file: NamedText { origin: "t.json", text: tables }, unsigned }),
             trials: 1,
             steps: 5,
         })
@@ -168,6 +168,8 @@ fn table_files_out_of_bounds_are_refused() {
         .map(|problems| problems.iter().map(ToString::to_string).collect::<Vec<_>>().join("; "))
         .unwrap_or_default()
     };
+    // The files below are written by hand, without a checksum: loaded as the user asks.
+    let setup = |tables: &str| setup_with(tables, UnsignedTables::Load);
     let fresh = setup("");
     assert!(fresh.contains("t.json"), "{fresh}");
     let bits = serde_json::to_string(&plan.state_bits).unwrap();
@@ -196,4 +198,7 @@ fn table_files_out_of_bounds_are_refused() {
     let refused = setup(&file(1, &format!("[{many}]")));
     assert!(refused.contains("300 clusters"), "{refused}");
     assert_eq!(setup(&file(1, &format!("[{cluster}]"))), "", "a well-formed file loads");
+    // Unless asked, a file without a checksum is refused: an edit to it would load unnoticed.
+    let unsigned = setup_with(&file(1, &format!("[{cluster}]")), UnsignedTables::Refuse);
+    assert!(unsigned.contains("carries no checksum") && unsigned.contains("--allow-unsigned"), "{unsigned}");
 }

@@ -5,7 +5,7 @@ mod common;
 use common::{fixed_policy, room, setup};
 use subsume_dsl::robot::ProfileLibrary;
 use subsume_dsl::source::SourceFile;
-use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, RunOptions};
+use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, RunOptions, TablesText, UnsignedTables};
 use subsume_runtime::run::Experiment;
 
 fn experiment(policy: &str, world: &str, trials: u32, steps: u32) -> Experiment {
@@ -76,7 +76,11 @@ fn a_transfer_run_counts_only_states_its_loaded_tables_lack() {
         profile: compiled.profile.unwrap(),
         world: NamedText { origin: "world.toml", text: &world },
         overrides: &[],
-        tables: Some(NamedText { origin: "all.json", text: &tables }),
+        tables: Some(TablesText {
+            file: NamedText { origin: "all.json", text: &tables },
+            // Written by hand here, so without a checksum.
+            unsigned: UnsignedTables::Load,
+        }),
         trials: 1,
         steps: 40,
     })

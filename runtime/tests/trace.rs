@@ -36,6 +36,28 @@ fn a_trace_round_trips_and_its_columns_are_whole() {
     assert!(message.contains("different lengths"), "{message}");
 }
 
+/// Traces no recording makes are refused with what is wrong, before anything is drawn.
+#[test]
+fn impossible_traces_are_refused() {
+    let trace = trace_of("architectures/obelix3.arch", "worlds/original.toml", 1, 50);
+    type Damage = fn(&mut Trace);
+    let cases: [(&str, Damage); 7] = [
+        ("no trial", |trace| trace.trials.clear()),
+        ("the arena", |trace| trace.arena_in = [-144.0, 120.0]),
+        ("the coverage cell", |trace| trace.coverage_cell_in = 0.0),
+        ("coverage columns", |trace| trace.coverage_columns = 0),
+        ("outside the", |trace| trace.trials[0].robot[3] = [1e30, 5.0, 0.0]),
+        ("outside the", |trace| trace.trials[0].percepts[2] = 1 << 30),
+        ("a bit past", |trace| trace.sensors.bump_bit = 99),
+    ];
+    for (expected, damage) in cases {
+        let mut damaged = trace.clone();
+        damage(&mut damaged);
+        let message = Trace::from_json("t.json", &serde_json::to_string(&damaged).unwrap()).unwrap_err();
+        assert!(message.contains(expected), "{expected}: {message}");
+    }
+}
+
 #[test]
 fn fsm_reasons_name_the_rule_that_moved_the_machine() {
     let trace = trace_of("architectures/obelix6.arch", "worlds/original.toml", 5, 300);

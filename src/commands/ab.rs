@@ -7,6 +7,7 @@
 use crate::html::replay::{replay_section, ReplayArm};
 use crate::html::report::{report_page, ReportReplay, StudySection};
 use crate::inputs::{architecture_of_file, is_bare_name, read_text, setup_error, world_text};
+use crate::markdown;
 use crate::output::{check_destinations, print_stdout, write_file};
 use crate::pictures::encode_for_path;
 use crate::study::collect::CollectedRuns;
@@ -16,6 +17,7 @@ use crate::study::plots::{learning_curves, CurveSeries, LineStyle};
 use crate::study::readings::Reading;
 use crate::study::stats::{
     interquartile_estimate, performance_profile, Estimate, Paired, Verdict, DEFAULT_MIN_PAIRS, DEFAULT_RELATIVE_MARGIN,
+    LEAST_MIN_PAIRS,
 };
 use crate::study::summary::{summarise_all, ComparisonResult, StudySummary};
 use crate::study::write::{csv_field, format_estimate};
@@ -179,6 +181,13 @@ fn arm_id(index: usize) -> String {
 pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
     if arguments.seeds == 0 {
         return Err("--seeds must be at least 1".into());
+    }
+    arguments.replay_seeds.check_within(arguments.seeds, "--replay-seeds")?;
+    if arguments.min_seeds < LEAST_MIN_PAIRS {
+        return Err(format!(
+            "--min-seeds must be at least {LEAST_MIN_PAIRS}: an exact sign-flip test of fewer pairs can never reach \
+             p < 0.05, so its verdicts would not be supported"
+        ));
     }
     if arguments.architectures.len() != 2 && !(arguments.set_a.is_empty() && arguments.set_b.is_empty()) {
         return Err("--set-a and --set-b need exactly two architectures; use --set for all of them".into());
@@ -485,15 +494,27 @@ fn html_report(
 ) -> Result<String, String> {
     let mut preamble = String::from("# subsume A/B comparison\n\n");
     for arm in arms {
-        let _ = writeln!(preamble, "- {} = `{}`{}", arm.id, arm.architecture, overrides_note(&arm.overrides));
+        let _ = writeln!(
+            preamble,
+            "- {} = {}{}",
+            markdown::text(&arm.id),
+            markdown::code(&arm.architecture),
+            markdown::text(&overrides_note(&arm.overrides))
+        );
     }
     let mut sections = Vec::new();
     for ((world, study), summary) in worlds.iter().zip(studies).zip(summaries) {
         let mut markdown = format!(
-            "## {}\n\nOn `{}` ({}): protocol {}, {} trials x {} moves, {} paired seeds.\n\n\
+            "## {}\n\nOn {} ({}): protocol {}, {} trials x {} moves, {} paired seeds.\n\n\
              | measure | better | A mean [95% CI] | B mean [95% CI] | A - B [95% CI] | P pair | P all | verdict | runs |\n\
              |---|---|---|---|---|---|---|---|---|\n",
-            summary.name, world.path, world.name, world.protocol, world.trials, world.steps, arguments.seeds
+            markdown::text(&summary.name),
+            markdown::code(&world.path),
+            markdown::text(&world.name),
+            world.protocol,
+            world.trials,
+            world.steps,
+            arguments.seeds
         );
         for (index, result) in summary.comparisons.iter().enumerate() {
             let cells = comparison_cells(result, arguments.iqm);
@@ -505,9 +526,9 @@ fn html_report(
             let _ = writeln!(
                 markdown,
                 "| {} ({} vs {}) | {better} | {} | {} | {} | {:.2} | {:.2} | {} | [{} seeds](report.html#{}) |",
-                cells.measure,
-                result.comparison.a,
-                result.comparison.b,
+                markdown::text(&cells.measure),
+                markdown::text(&result.comparison.a),
+                markdown::text(&result.comparison.b),
                 cells.a,
                 cells.b,
                 cells.difference,

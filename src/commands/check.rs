@@ -35,8 +35,9 @@ pub enum MessageFormat {
 /// The `.arch` files the paths name (see [`architecture_files`]); none at all is an error.
 pub(crate) fn architecture_files_in(paths: &[PathBuf]) -> Result<Vec<PathBuf>, String> {
     let mut files = Vec::new();
+    let mut folders_seen = std::collections::HashSet::new();
     for path in paths {
-        architecture_files(path, &mut files)?;
+        architecture_files(path, &mut files, &mut folders_seen)?;
     }
     if files.is_empty() {
         let given: Vec<String> = paths.iter().map(|path| path.display().to_string()).collect();
@@ -45,10 +46,22 @@ pub(crate) fn architecture_files_in(paths: &[PathBuf]) -> Result<Vec<PathBuf>, S
     Ok(files)
 }
 
-/// The `.arch` files a path names: itself, or every one under a folder, in name order.
-fn architecture_files(path: &Path, found: &mut Vec<PathBuf>) -> Result<(), String> {
+/// The `.arch` files a path names: itself, or every one under a folder, in name order. A
+/// folder is walked once however many links lead to it, so a link that loops back to a folder
+/// above it ends the walk there instead of going round until the path is too long. A `.arch`
+/// entry that is not a regular file (a named pipe, say) is listed all the same, for the reader
+/// to refuse with what it is.
+fn architecture_files(
+    path: &Path,
+    found: &mut Vec<PathBuf>,
+    folders_seen: &mut std::collections::HashSet<PathBuf>,
+) -> Result<(), String> {
     if !path.is_dir() {
         found.push(path.to_path_buf());
+        return Ok(());
+    }
+    let identity = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    if !folders_seen.insert(identity) {
         return Ok(());
     }
     let mut entries: Vec<PathBuf> = std::fs::read_dir(path)
@@ -58,7 +71,7 @@ fn architecture_files(path: &Path, found: &mut Vec<PathBuf>) -> Result<(), Strin
     entries.sort();
     for entry in entries {
         if entry.is_dir() {
-            architecture_files(&entry, found)?;
+            architecture_files(&entry, found, folders_seen)?;
         } else if entry.extension().is_some_and(|extension| extension == "arch") {
             found.push(entry);
         }

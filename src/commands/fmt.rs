@@ -3,7 +3,7 @@
 
 use crate::commands::check::architecture_files_in;
 use crate::inputs::print_diagnostics_of;
-use crate::output::{print_stdout, write_file};
+use crate::output::print_stdout;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -61,7 +61,7 @@ pub fn run(arguments: &FmtArguments) -> Result<ExitCode, String> {
 }
 
 fn format_file(path: &Path, check: bool) -> Result<Outcome, String> {
-    let bytes = match std::fs::read(path) {
+    let bytes = match subsume_dsl::user_file::read_bytes(path) {
         Ok(bytes) => bytes,
         Err(error) => {
             crate::say!("error: cannot read {}: {error}\n", path.display());
@@ -83,14 +83,34 @@ fn format_file(path: &Path, check: bool) -> Result<Outcome, String> {
         let before = String::from_utf8_lossy(&bytes);
         print_stdout(&unified_diff(&before, &formatted, &name))?;
     } else {
-        // Formatting keeps every comment and the plan, so rewriting the file loses nothing. A
-        // link is written through to its target, and the file keeps its permissions.
-        let target = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
-        let permissions = std::fs::metadata(&target).map(|metadata| metadata.permissions()).ok();
-        write_file(&target, formatted.as_bytes(), true)?;
-        if let Some(permissions) = permissions {
-            std::fs::set_permissions(&target, permissions)
-                .map_err(|error| format!("cannot keep the permissions of {}: {error}", target.display()))?;
+        // Formatting keeps every comment and the plan, so rewriting the file loses nothing. It
+        // is rewritten in place, once the new text is whole: the file keeps its owner, mode and
+        // hard links, a link is written through to its target, and a file the user may not
+        // write stays as it is (the open fails), whatever its folder allows.
+        let mut file = match std::fs::OpenOptions::new().write(true).open(path) {
+            Ok(file) => file,
+            Err(error) => {
+                crate::say!("error: cannot write {}: {error}; it is left as it was\n", path.display());
+                return Ok(Outcome::Refused);
+            }
+        };
+        let rewrite = |file: &mut std::fs::File, text: &[u8]| -> std::io::Result<()> {
+            use std::io::{Seek, Write};
+            file.seek(std::io::SeekFrom::Start(0))?;
+            file.write_all(text)?;
+            file.set_len(text.len() as u64)?;
+            file.sync_all()
+        };
+        if let Err(error) = rewrite(&mut file, formatted.as_bytes()) {
+            // A full disk part way: the old text is put back (it was read whole), so the file
+            // is never left half formatted.
+            let restored = rewrite(&mut file, &bytes);
+            crate::say!(
+                "error: cannot rewrite {}: {error}; {}\n",
+                path.display(),
+                if restored.is_ok() { "its old text is back as it was" } else { "it may be cut short: restore it" }
+            );
+            return Ok(Outcome::Refused);
         }
     }
     Ok(Outcome::Changed)

@@ -2,10 +2,10 @@
 //! that one unsharded run gives.
 
 use crate::commands::reproduce::reproduced_studies;
-use crate::commands::studies::write_report;
+use crate::commands::studies::{lock_output_directory, write_report, LOCK_FILE};
 use crate::commands::studies::{ShardRecord, SHARD_FILE, SHARD_FORMAT};
 use crate::study::collect::CollectedRuns;
-use crate::study::execute::fold_journal;
+use crate::study::execute::{fold_journal, Torn};
 use crate::study::file::load_study;
 use crate::study::robustness::robustness;
 use crate::study::summary::summarise_all;
@@ -83,13 +83,28 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
             return Err(format!("{}: shard {}/{} is given twice", part.display(), record.shard, record.of));
         }
         records.push(record);
-        fold_journal(part, &mut |batch| {
+        let torn = fold_journal(part, &mut |batch| {
             if studies.iter().any(|study| study.name == batch.study) {
                 runs.add(&batch)
             } else {
-                Err(format!("the parts hold runs of study `{}`, which was not given with --study", batch.study))
+                Err(if arguments.studies.is_empty() {
+                    format!(
+                        "the parts hold runs of study `{}`, not of the studies of `reproduce`, which merge takes \
+                         without --study; name the study file the shards ran with --study FILE",
+                        batch.study
+                    )
+                } else {
+                    format!("the parts hold runs of study `{}`, which was not given with --study", batch.study)
+                })
             }
         })?;
+        if torn == Torn::LastLine {
+            crate::say!(
+                "note: {}: its last record was cut short (the shard was interrupted) and is not merged; \
+                 resume the shard with --resume to run those seeds again",
+                part.display()
+            );
+        }
     }
     let expected = records.first().map_or(0, |record| record.of);
     let missing: Vec<String> = (1..=expected)
@@ -100,10 +115,18 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
         return Err(format!("shards {} are missing; merge needs all {expected}", missing.join(", ")));
     }
     let seeds = records.first().map_or(0, |record| record.seeds);
+    arguments.report.replay_seeds.check_within(seeds, "--replay-seeds")?;
     if records.first().is_some_and(|record| record.holm != arguments.holm) {
         return Err("the shards were run with a different --holm than this merge; give the same".into());
     }
-    if std::fs::read_dir(&arguments.out).map(|mut entries| entries.next().is_some()).unwrap_or(false)
+    // The output folder is taken as `study` and `reproduce` take theirs: a merge and a run
+    // writing one folder at once would interleave their files.
+    std::fs::create_dir_all(&arguments.out)
+        .map_err(|error| format!("cannot create {}: {error}", arguments.out.display()))?;
+    let _lock = lock_output_directory(&arguments.out)?;
+    if std::fs::read_dir(&arguments.out)
+        .map(|entries| entries.flatten().any(|entry| entry.file_name() != LOCK_FILE))
+        .unwrap_or(false)
         && !arguments.force
     {
         return Err(format!("{} already holds results; pass --force to replace them", arguments.out.display()));

@@ -46,7 +46,8 @@ pub fn run(arguments: &RenderArguments) -> Result<ExitCode, String> {
     let trace = match &arguments.trace {
         Some(path) => {
             let origin = path.display().to_string();
-            let text = std::fs::read_to_string(path).map_err(|error| format!("cannot read {origin}: {error}"))?;
+            let text =
+                subsume_dsl::user_file::read_text(path).map_err(|error| format!("cannot read {origin}: {error}"))?;
             let trace = Trace::from_json(&origin, &text)?;
             trace.check_world(&origin, &world)?;
             if trace.trials.is_empty() {

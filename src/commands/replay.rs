@@ -25,7 +25,7 @@ pub fn run(arguments: &ReplayArguments) -> Result<ExitCode, String> {
     let mut traces = Vec::new();
     for path in &arguments.traces {
         let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|error| format!("cannot read {origin}: {error}"))?;
+        let text = subsume_dsl::user_file::read_text(path).map_err(|error| format!("cannot read {origin}: {error}"))?;
         traces.push(Trace::from_json(&origin, &text)?);
     }
     let arms: Vec<ReplayArm> = traces

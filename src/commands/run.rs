@@ -5,7 +5,7 @@ use crate::output::{check_destinations, print_stdout, write_file};
 use crate::report_text::{run_csv, run_tables};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, RunOptions};
+use subsume_runtime::run::experiment::{ExperimentSetup, NamedText, RunOptions, TablesText, UnsignedTables};
 use subsume_runtime::run::Experiment;
 
 #[derive(clap::Args)]
@@ -46,6 +46,11 @@ pub struct RunArguments {
     /// Reload these tables before every trial (the transfer protocol).
     #[arg(long)]
     pub load_tables: Option<PathBuf>,
+    /// Load a table file that carries no checksum (format version 1, saved before subsume
+    /// signed its tables): such a file cannot show that a value was damaged or edited, so it is
+    /// refused unless asked for.
+    #[arg(long, requires = "load_tables")]
+    pub allow_unsigned: bool,
     /// Overwrite output files that exist.
     #[arg(long)]
     pub force: bool,
@@ -73,7 +78,10 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
         profile,
         world: NamedText { origin: &world_origin, text: &world_text },
         overrides: &arguments.overrides,
-        tables: tables_origin.as_deref().zip(tables_text.as_deref()).map(|(origin, text)| NamedText { origin, text }),
+        tables: tables_origin.as_deref().zip(tables_text.as_deref()).map(|(origin, text)| TablesText {
+            file: NamedText { origin, text },
+            unsigned: if arguments.allow_unsigned { UnsignedTables::Load } else { UnsignedTables::Refuse },
+        }),
         trials: arguments.trials,
         steps: arguments.steps,
     })
@@ -82,29 +90,56 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
     let record_trace = arguments.trace.is_some() || arguments.replay.is_some();
     let output = experiment.run(arguments.seed, RunOptions { record_trace, reload_tables: None });
     let json = |value: &dyn erased::Json| value.to_json();
+    // Every output is tried, whatever became of the one before (a full disk may take the trace
+    // and leave room for the tables), and every failure is reported together.
+    let mut outputs: Vec<(&std::path::Path, OutputText)> = Vec::new();
     if let Some(path) = &arguments.json {
-        write_file(path, json(&output.report)?.as_bytes(), arguments.force)?;
+        outputs.push((path, Box::new(|| json(&output.report))));
     }
     if let Some(path) = &arguments.csv {
-        write_file(path, run_csv(&output.report).as_bytes(), arguments.force)?;
+        outputs.push((path, Box::new(|| Ok(run_csv(&output.report)))));
     }
     if let (Some(path), Some(trace)) = (&arguments.trace, &output.trace) {
         // Compact: a trace holds several numbers per move.
-        let text = serde_json::to_string(trace).map_err(|error| error.to_string())? + "\n";
-        write_file(path, text.as_bytes(), arguments.force)?;
+        outputs.push((path, Box::new(|| Ok(serde_json::to_string(trace).map_err(|error| error.to_string())? + "\n"))));
     }
     if let (Some(path), Some(trace)) = (&arguments.replay, &output.trace) {
-        let title = format!("{} on {}, seed {}", trace.architecture, trace.world, trace.seed);
-        let arm = crate::html::replay::ReplayArm { title: title.clone(), trace };
-        write_file(path, crate::html::replay::replay_page(&title, &[arm])?.as_bytes(), arguments.force)?;
+        outputs.push((
+            path,
+            Box::new(|| {
+                let title = format!("{} on {}, seed {}", trace.architecture, trace.world, trace.seed);
+                let arm = crate::html::replay::ReplayArm { title: title.clone(), trace };
+                crate::html::replay::replay_page(&title, &[arm])
+            }),
+        ));
     }
     if let Some(path) = &arguments.save_tables {
-        write_file(path, output.tables().to_json()?.as_bytes(), arguments.force)?;
+        outputs.push((path, Box::new(|| output.tables().to_json())));
+    }
+    let failures: Vec<String> = outputs
+        .iter()
+        .filter_map(|(path, text)| text().and_then(|text| write_file(path, text.as_bytes(), arguments.force)).err())
+        .collect();
+    if !failures.is_empty() {
+        let written = outputs.len() - failures.len();
+        return Err(format!(
+            "{}{}",
+            failures.join("\nerror: "),
+            if written > 0 {
+                format!("\n({written} of {} outputs were written)", outputs.len())
+            } else {
+                String::new()
+            }
+        ));
     }
     // Printed after every file is written, so that a closed pipe loses nothing.
     print_stdout(&run_tables(&output.report))?;
     Ok(ExitCode::SUCCESS)
 }
+
+/// How one output's text is made (when it is written, so that one output's failure to be made
+/// or written does not stop the next).
+type OutputText<'a> = Box<dyn Fn() -> Result<String, String> + 'a>;
 
 /// Pretty JSON of any of the run's documents, with a trailing newline.
 mod erased {

@@ -85,6 +85,19 @@ pub fn parse_dpi(text: &str) -> Result<f32, String> {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SeedList(pub Vec<u64>);
 
+impl SeedList {
+    /// Refuses a seed the run does not make: a replay of it would show a run the study never
+    /// ran (its numbers in no table of the report).
+    pub fn check_within(&self, seeds: usize, flag: &str) -> Result<(), String> {
+        match self.0.iter().find(|seed| **seed > seeds as u64) {
+            Some(seed) => Err(format!(
+                "{flag}: seed {seed} is not among the {seeds} seeds run (1 to {seeds}); replay seeds that are"
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
 pub fn parse_seed_list(text: &str) -> Result<SeedList, String> {
     if text.trim() == "none" {
         return Ok(SeedList(Vec::new()));
@@ -97,6 +110,12 @@ pub fn parse_seed_list(text: &str) -> Result<SeedList, String> {
         .collect::<Result<Vec<u64>, String>>()?;
     if seeds.len() > 100 {
         return Err("at most 100 replay seeds (each replay is kept in the page)".into());
+    }
+    if seeds.contains(&0) {
+        return Err("seeds are numbered from 1".into());
+    }
+    if let Some((_, seed)) = seeds.iter().enumerate().find(|(index, seed)| seeds[..*index].contains(seed)) {
+        return Err(format!("seed {seed} is given twice"));
     }
     Ok(SeedList(seeds))
 }
@@ -148,6 +167,7 @@ pub fn run_studies(
     if options.seeds == 0 {
         return Err("--seeds must be at least 1".into());
     }
+    options.report.replay_seeds.check_within(options.seeds, "--replay-seeds")?;
     let started = Instant::now();
     let out = &options.out;
     let journal = out.join(JOURNAL);
@@ -196,15 +216,25 @@ pub fn run_studies(
     let interrupted = Arc::new(AtomicBool::new(false));
     let flag = interrupted.clone();
     if options.catch_interrupts {
-        // A second handler cannot be installed in one process; a failure here only loses Ctrl-C handling.
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+        // Ctrl-C, SIGTERM and SIGHUP: the running seeds finish (each is a second or less), the
+        // journal takes every finished seed, and the resume command is printed; a second signal
+        // ends the process at once. A second handler cannot be installed in one process; a
+        // failure here only loses that handling.
+        let _ = ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
     }
     let execution = Execution { jobs: options.jobs, quiet: options.quiet, journal: Some(journal.clone()) };
     run_jobs(&studies, &jobs, &execution, &interrupted, &mut done)?;
     if interrupted.load(Ordering::SeqCst) {
-        let command: Vec<String> = std::env::args().collect();
+        let mut command: Vec<String> = std::env::args().collect();
+        if !command.iter().any(|argument| argument == "--resume") {
+            command.push("--resume".into());
+        }
         crate::say!(
-            "interrupted: {} seed runs are kept in {}; resume with `{} --resume`",
+            "interrupted: {} seed runs are kept in {}; resume with `{}`",
             done.len(),
             journal.display(),
             command.join(" ")
@@ -245,16 +275,19 @@ pub fn run_studies(
     Ok(ExitCode::SUCCESS)
 }
 
+/// The lock file of an output folder.
+pub(crate) const LOCK_FILE: &str = ".subsume.lock";
+
 /// Takes the output folder for this process alone: a second run on the same `--out` is
 /// refused while the first holds the lock (released when the process ends, however it ends).
-fn lock_output_directory(out: &Path) -> Result<std::fs::File, String> {
-    let path = out.join(".subsume.lock");
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .map_err(|error| format!("cannot lock {}: {error}", out.display()))?;
+pub(crate) fn lock_output_directory(out: &Path) -> Result<std::fs::File, String> {
+    let path = out.join(LOCK_FILE);
+    let mut options = std::fs::OpenOptions::new();
+    options.create(true).truncate(false).write(true);
+    // A planted link is not followed: the lock is a file of the folder's own.
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::custom_flags(&mut options, libc::O_NOFOLLOW);
+    let file = options.open(&path).map_err(|error| format!("cannot lock {}: {error}", out.display()))?;
     match file.try_lock() {
         Ok(()) => Ok(file),
         Err(std::fs::TryLockError::WouldBlock) => {
@@ -267,7 +300,7 @@ fn lock_output_directory(out: &Path) -> Result<std::fs::File, String> {
 /// Refuses to mix with, or overwrite, an earlier report unless asked to.
 fn prepare_output_directory(out: &Path, options: &StudyOptions) -> Result<(), String> {
     let occupied = std::fs::read_dir(out)
-        .map(|entries| entries.flatten().any(|entry| entry.file_name() != ".subsume.lock"))
+        .map(|entries| entries.flatten().any(|entry| entry.file_name() != LOCK_FILE))
         .unwrap_or(false);
     if occupied && !options.force && !options.resume {
         let resumable = out.join(JOURNAL).exists();
@@ -275,6 +308,15 @@ fn prepare_output_directory(out: &Path, options: &StudyOptions) -> Result<(), St
             "{} already holds results; pass --force to replace them{}, or choose another --out",
             out.display(),
             if resumable { ", --resume to continue the interrupted run it holds" } else { "" }
+        ));
+    }
+    if occupied && options.resume && !options.force && !out.join(JOURNAL).exists() {
+        // Without a journal there is nothing to resume, and resuming would write over the
+        // results the folder holds.
+        return Err(format!(
+            "--resume: {} holds results but no journal of an interrupted run ({JOURNAL}), so there is nothing \
+             to resume; pass --force to replace its results, or choose another --out",
+            out.display()
         ));
     }
     if options.resume && out.join("report.md").exists() {

@@ -47,12 +47,45 @@ fn replay_anchor(study: &str, experiment: &str, seed: u64) -> String {
     format!("{}-replay-{}-seed-{seed}", anchor_safe(study), anchor_safe(experiment))
 }
 
-/// Markdown as HTML, with links into `report.html` made links within the page.
+/// Markdown as HTML, with links into `report.html` made links within the page. The writers
+/// escape the user's text (`crate::markdown`); this renderer does not rely on it: raw HTML is
+/// shown as text, images as their description, and a link whose address could run script or
+/// leave the page's files (anything but a fragment, a relative path or http, https and mailto)
+/// as its text alone.
 fn rendered(markdown: &str) -> String {
-    let parser = pulldown_cmark::Parser::new_ext(markdown, pulldown_cmark::Options::ENABLE_TABLES);
+    use pulldown_cmark::{Event, Tag, TagEnd};
+    let mut dropped_links = Vec::new();
+    let parser = pulldown_cmark::Parser::new_ext(markdown, pulldown_cmark::Options::ENABLE_TABLES).filter_map(
+        |event| match event {
+            Event::Html(raw) | Event::InlineHtml(raw) => Some(Event::Text(raw)),
+            Event::Start(Tag::Link { ref dest_url, .. }) => {
+                let safe = link_is_safe(dest_url);
+                dropped_links.push(!safe);
+                safe.then_some(event)
+            }
+            Event::End(TagEnd::Link) => (!dropped_links.pop().unwrap_or(false)).then_some(event),
+            Event::Start(Tag::Image { .. }) | Event::End(TagEnd::Image) => None,
+            event => Some(event),
+        },
+    );
     let mut html = String::new();
     pulldown_cmark::html::push_html(&mut html, parser);
     html.replace("href=\"report.html#", "href=\"#")
+}
+
+/// Whether a link may stay a link: a fragment, a path relative to the page, or an http, https
+/// or mailto address. `javascript:`, `data:`, `vbscript:`, `file:` and every other scheme are
+/// refused, however written (browsers ignore case, and tabs and newlines inside a scheme).
+fn link_is_safe(address: &str) -> bool {
+    let compact: String =
+        address.chars().filter(|character| !character.is_whitespace() && !character.is_control()).collect();
+    let lower = compact.to_ascii_lowercase();
+    match lower.find([':', '/', '?', '#']) {
+        Some(at) if lower.as_bytes()[at] == b':' => {
+            matches!(&lower[..at], "http" | "https" | "mailto")
+        }
+        _ => !lower.starts_with("//") && !lower.starts_with("\\\\"),
+    }
 }
 
 /// chosen: a comparison's table on the page lists at most its first 1,000 paired seeds (and
@@ -171,4 +204,151 @@ pub fn report_page(title: &str, preamble: &str, sections: &[StudySection], tail:
     }
     body.push_str(&rendered(tail));
     page(title, &body, with_replays)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The elements Markdown itself makes; anything else in the output came from the input.
+    const MARKDOWN_ELEMENTS: &[&str] = &[
+        "p",
+        "h1",
+        "h2",
+        "h3",
+        "h4",
+        "h5",
+        "h6",
+        "em",
+        "strong",
+        "code",
+        "pre",
+        "a",
+        "ul",
+        "ol",
+        "li",
+        "blockquote",
+        "hr",
+        "br",
+        "table",
+        "thead",
+        "tbody",
+        "tr",
+        "th",
+        "td",
+    ];
+
+    /// Every element name and every `href` of `html`.
+    fn elements_and_links(html: &str) -> (Vec<String>, Vec<String>) {
+        let mut names = Vec::new();
+        let mut links = Vec::new();
+        for piece in html.split('<').skip(1) {
+            let name: String = piece
+                .trim_start_matches('/')
+                .chars()
+                .take_while(|character| character.is_ascii_alphanumeric())
+                .collect();
+            names.push(name.to_ascii_lowercase());
+            let tag = piece.split('>').next().unwrap_or_default();
+            if let Some(at) = tag.find("href=\"") {
+                links.push(tag[at + 6..].split('"').next().unwrap_or_default().to_string());
+            }
+        }
+        (names, links)
+    }
+
+    fn hostile_text() -> impl Strategy<Value = String> {
+        let pieces = prop::sample::select(vec![
+            "<",
+            ">",
+            "&",
+            "\"",
+            "'",
+            "`",
+            "*",
+            "_",
+            "[",
+            "]",
+            "(",
+            ")",
+            "|",
+            "!",
+            "#",
+            "\\",
+            "\n",
+            " ",
+            "-",
+            ":",
+            "<script>",
+            "</script>",
+            "<!--",
+            "-->",
+            "<img src=x onerror=alert(1)>",
+            "javascript:",
+            "JaVa\tScRiPt:",
+            "data:text/html,",
+            "[a](",
+            "](javascript:alert(1))",
+            "<a href=\"javascript:x\">",
+            "&#106;",
+            "\u{0}",
+            "\u{2028}",
+            "x",
+            "onload=",
+            "<svg>",
+            "<iframe srcdoc=\"",
+            "![i](javascript:y)",
+            "<https://e.x>",
+            "<javascript:alert(1)>",
+            "[r]: javascript:z\n[r]",
+        ]);
+        prop::collection::vec(pieces, 0..24).prop_map(|pieces| pieces.concat())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// Whatever Markdown a study's text becomes, the renderer makes only Markdown's own
+        /// elements and only safe links.
+        #[test]
+        fn any_markdown_renders_to_markdowns_elements_and_safe_links(markdown in hostile_text()) {
+            let (names, links) = elements_and_links(&rendered(&markdown));
+            for name in names {
+                prop_assert!(MARKDOWN_ELEMENTS.contains(&name.as_str()), "<{}> from {:?}", name, markdown);
+            }
+            for link in links {
+                prop_assert!(link_is_safe(&link), "{:?}", link);
+            }
+        }
+
+        /// Escaped text is a paragraph of exactly that text: no element, no link, no line lost.
+        #[test]
+        fn escaped_text_is_one_paragraph_of_itself(text in hostile_text()) {
+            let html = rendered(&crate::markdown::text(&text));
+            let (names, links) = elements_and_links(&html);
+            prop_assert!(names.iter().all(|name| name == "p"), "{:?} from {:?}", html, text);
+            prop_assert!(links.is_empty());
+        }
+    }
+
+    #[test]
+    fn links_that_could_run_script_or_leave_the_files_are_refused() {
+        for address in ["#a", "report.html#x", "results.csv", "https://example.org", "mailto:a@b", "a/b:c"] {
+            assert!(link_is_safe(address), "{address}");
+        }
+        for address in [
+            "javascript:x",
+            "JAVASCRIPT:x",
+            "java\tscript:x",
+            " javascript:x",
+            "data:text/html,x",
+            "vbscript:x",
+            "file:///etc/passwd",
+            "//evil.example",
+            "\\\\evil",
+        ] {
+            assert!(!link_is_safe(address), "{address}");
+        }
+    }
 }

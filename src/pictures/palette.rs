@@ -18,7 +18,22 @@ pub fn dash(index: usize) -> &'static str {
     DASHES[(index / OKABE_ITO.len()) % DASHES.len()]
 }
 
-/// Text made safe for SVG and HTML.
+/// Text made safe for SVG and HTML, as element text or a quoted attribute: markup characters
+/// as entities, and control characters (which XML forbids, a NUL among them, and which would
+/// make an SVG unreadable) as U+FFFD, the replacement character.
 pub fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    let mut out = String::with_capacity(text.len());
+    for character in text.chars() {
+        match character {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            '\t' | '\n' | '\r' => out.push(character),
+            character if character.is_control() => out.push('\u{fffd}'),
+            character => out.push(character),
+        }
+    }
+    out
 }

@@ -111,13 +111,11 @@ pub fn run_jobs(
     );
     progress.set_message(studies.iter().map(|study| study.name.as_str()).collect::<Vec<_>>().join(" + "));
     let journal = match &execution.journal {
-        Some(path) => Some(Mutex::new(
-            std::fs::OpenOptions::new()
-                .create(true)
-                .append(true)
-                .open(path)
-                .map_err(|error| format!("cannot open {}: {error}", path.display()))?,
-        )),
+        Some(path) => {
+            let file = open_journal(path, false)?;
+            let length = file.metadata().map_err(|error| format!("cannot read {}: {error}", path.display()))?.len();
+            Some(Mutex::new((file, length)))
+        }
         None => None,
     };
     let journal_error: Mutex<Option<String>> = Mutex::new(None);
@@ -127,22 +125,42 @@ pub fn run_jobs(
     let pending: Vec<Mutex<Option<(SeedBatch, Instant)>>> = studies.iter().map(|_| Mutex::new(None)).collect();
     let write = |batch: &SeedBatch| {
         let Some(journal) = &journal else { return };
+        // After a failed write the journal is written no more: a later record appended to a torn
+        // one would make the whole journal unreadable.
+        let mut error_slot = lock(&journal_error);
+        if error_slot.is_some() {
+            return;
+        }
         let written = serde_json::to_string(batch).map_err(|error| error.to_string()).and_then(|line| {
             // The record and its newline in one write, so that an interruption leaves whole
             // lines or a torn last one, never a record glued to the next.
             let record = line + "\n";
-            let mut file = lock(journal);
-            file.write_all(record.as_bytes()).and_then(|()| file.flush()).map_err(|error| error.to_string())
+            let mut guard = lock(journal);
+            let (file, length) = &mut *guard;
+            match file.write_all(record.as_bytes()).and_then(|()| file.flush()) {
+                Ok(()) => {
+                    *length += record.len() as u64;
+                    Ok(())
+                }
+                Err(error) => {
+                    // Cut back to the last whole record, so that what is kept stays readable.
+                    let cut = file.set_len(*length);
+                    Err(match cut {
+                        Ok(()) => error.to_string(),
+                        Err(_) => format!("{error} (its torn last record is dropped when resumed)"),
+                    })
+                }
+            }
         });
         if let Err(error) = written {
-            *lock(&journal_error) = Some(error);
+            *error_slot = Some(error);
         }
     };
     pool.install(|| {
         jobs.par_iter().for_each(|(study, seed)| {
             // A fold that failed (its scratch file's disk is full) ends the run: no more seeds
             // are started whose results could not be kept.
-            if interrupted.load(Ordering::SeqCst) || lock(&fold_error).is_some() {
+            if interrupted.load(Ordering::SeqCst) || lock(&fold_error).is_some() || lock(&journal_error).is_some() {
                 return;
             }
             let batch = SeedBatch::of(run_seed(&studies[*study], *seed));
@@ -182,20 +200,46 @@ pub fn run_jobs(
         }
     }
     progress.finish_and_clear();
+    let journal_error = journal_error.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner());
+    let journal_path = execution.journal.as_deref().map(|path| path.display().to_string()).unwrap_or_default();
     if let Some(journal) = journal {
         // On disk before the report is written from it.
-        let file = journal.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner());
-        if let Err(error) = file.sync_data() {
-            return Err(format!("cannot write the journal of finished runs: {error}"));
+        let (file, _) = journal.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if let (Err(error), None) = (file.sync_data(), &journal_error) {
+            return Err(format!("cannot write the journal of finished runs {journal_path}: {error}"));
         }
     }
-    if let Some(error) = journal_error.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner()) {
-        return Err(format!("cannot write the journal of finished runs: {error}"));
+    if let Some(error) = journal_error {
+        return Err(format!(
+            "cannot write the journal of finished runs {journal_path}: {error}; the run stopped there, and the \
+             journal keeps every seed written before: make room, then run the same command with --resume"
+        ));
     }
     if let Some(error) = fold_error.into_inner().unwrap_or_else(|poisoned| poisoned.into_inner()) {
         return Err(error);
     }
     Ok(())
+}
+
+/// Opens a journal to append to (or, with `read`, to read and cut as well), creating it if it
+/// is missing. Only a regular file of its own is taken: a journal that is a symbolic link (or a
+/// pipe, or a folder) would send the records, and the cutting of a torn last line, into
+/// whatever it names, so it is refused, and the open itself does not follow a link.
+pub fn open_journal(path: &std::path::Path, read: bool) -> Result<std::fs::File, String> {
+    if let Ok(metadata) = std::fs::symlink_metadata(path) {
+        if !metadata.file_type().is_file() {
+            return Err(format!(
+                "{} is not a regular file ({}); the journal is only written as a file of its own: remove it or choose another --out",
+                path.display(),
+                if metadata.file_type().is_symlink() { "a symbolic link" } else { "a folder, pipe or device" }
+            ));
+        }
+    }
+    let mut options = std::fs::OpenOptions::new();
+    options.create(true).append(!read).read(read).write(read);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::custom_flags(&mut options, libc::O_NOFOLLOW | libc::O_NONBLOCK);
+    options.open(path).map_err(|error| format!("cannot open {}: {error}", path.display()))
 }
 
 /// Cuts a torn last line (one without its newline, left by a kill or a full disk) off a
@@ -206,11 +250,7 @@ pub fn run_jobs(
 pub fn repair_journal(path: &std::path::Path) -> Result<usize, String> {
     use std::io::{Read, Seek, SeekFrom};
     let failed = |error: std::io::Error| format!("cannot repair {}: {error}", path.display());
-    let mut file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .open(path)
-        .map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+    let mut file = open_journal(path, true)?;
     let length = file.metadata().map_err(failed)?.len();
     // The offset just past the last newline, found a block at a time from the end.
     let mut keep = 0u64;
@@ -242,9 +282,11 @@ pub fn repair_journal(path: &std::path::Path) -> Result<usize, String> {
 pub fn fold_journal(
     path: &std::path::Path,
     visit: &mut dyn FnMut(SeedBatch) -> Result<(), String>,
-) -> Result<(), String> {
-    let file = std::fs::File::open(path).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
-    fold_records(path, std::io::BufReader::new(file), visit)
+) -> Result<Torn, String> {
+    // Read as a stream, not whole: a journal of 10,000 seeds is 150 MB.
+    let file = subsume_dsl::user_file::open_regular(path)
+        .map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+    fold_records(path, std::io::BufReader::new(file), visit).map(|torn| if torn { Torn::LastLine } else { Torn::No })
 }
 
 /// The records of a journal's text, in order; `path` names it in errors.
@@ -258,36 +300,60 @@ fn parse_journal(path: &std::path::Path, text: &str) -> Result<Vec<SeedBatch>, S
     Ok(runs)
 }
 
+/// Whether a journal's last line was torn (cut short, so not counted).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Torn {
+    No,
+    LastLine,
+}
+
+/// Folds the records of `reader`; returns whether its last line was torn.
 fn fold_records(
     path: &std::path::Path,
     reader: impl std::io::BufRead,
     visit: &mut dyn FnMut(SeedBatch) -> Result<(), String>,
-) -> Result<(), String> {
-    // A line that does not parse is an error only once another line follows it: an interruption
-    // can cut the last line short, and every earlier line must be whole.
-    let mut unreadable: Option<String> = None;
-    for (index, line) in reader.split(b'\n').enumerate() {
-        let line = line.map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+) -> Result<bool, String> {
+    // A whole line (one ending in a newline) that does not parse is an error: records are
+    // written with their newline in one write, so only an interruption or a full disk can leave
+    // a line without one, and only the last. That torn line is skipped, and said so.
+    let mut reader = reader;
+    let mut line = Vec::new();
+    let mut index = 0usize;
+    loop {
+        line.clear();
+        let read =
+            reader.read_until(b'\n', &mut line).map_err(|error| format!("cannot read {}: {error}", path.display()))?;
+        if read == 0 {
+            return Ok(false);
+        }
+        index += 1;
+        let whole = line.last() == Some(&b'\n');
         if line.iter().all(u8::is_ascii_whitespace) {
             continue;
-        }
-        if let Some(error) = unreadable.take() {
-            return Err(error);
         }
         let record = serde_json::from_slice::<SeedBatch>(&line).or_else(|batch_error| {
             serde_json::from_slice::<SeedRuns>(&line).map(SeedBatch::of).map_err(|_| batch_error)
         });
         match record {
             Ok(batch) => match batch.problem() {
-                Some(problem) => return Err(format!("{}:{}: {problem}", path.display(), index + 1)),
+                Some(problem) => return Err(format!("{}:{index}: {problem}", path.display())),
                 None => visit(batch)?,
             },
+            Err(_) if !whole => return Ok(true),
             Err(error) => {
-                unreadable = Some(format!("{}:{}: not a record of finished runs: {error}", path.display(), index + 1))
+                return Err(format!(
+                    "{}:{index}: not a record of finished runs ({error}); the journal was changed or damaged \
+                     there. To keep the {} records before it, cut it there (`head -n {} {} > kept && mv kept {}`) \
+                     and run with --resume again",
+                    path.display(),
+                    index - 1,
+                    index - 1,
+                    path.display(),
+                    path.display()
+                ))
             }
         }
     }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 use crate::embedded::{self, Origin};
 use crate::inputs::stderr_colour;
 use crate::study::readings::Reading;
-use crate::study::stats::{Verdict, DEFAULT_MIN_PAIRS};
+use crate::study::stats::{Verdict, DEFAULT_MIN_PAIRS, LEAST_MIN_PAIRS};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use subsume_dsl::diagnostic::render;
@@ -24,7 +24,7 @@ struct StudyFile {
     title: String,
     #[serde(default)]
     description: String,
-    experiments: Vec<ExperimentFile>,
+    experiments: Spanned<Vec<ExperimentFile>>,
     #[serde(default)]
     figures: Vec<FigureFile>,
     #[serde(default)]
@@ -37,7 +37,7 @@ struct StudyFile {
     trajectories: Vec<Spanned<String>>,
     /// The least paired seeds for a verdict (default 10).
     #[serde(default)]
-    min_seeds: Option<usize>,
+    min_seeds: Option<Spanned<usize>>,
     /// Why some published figures or claims cannot be reproduced as published, each named
     /// once and cited by those it concerns.
     #[serde(default)]
@@ -75,7 +75,7 @@ struct FigureFile {
     row: String,
     experiment: Spanned<String>,
     measure: Spanned<String>,
-    published: f64,
+    published: Spanned<f64>,
     #[serde(default)]
     source: String,
     /// `false` for a published figure that the published definitions cannot produce.
@@ -402,7 +402,21 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
             ),
         ));
     }
-    for experiment in &parsed.experiments {
+    if parsed.experiments.get_ref().is_empty() {
+        problems.push(problem_at(&parsed.experiments, "a study needs at least one experiment".into()));
+    }
+    if let Some(min_seeds) = &parsed.min_seeds {
+        if *min_seeds.get_ref() < LEAST_MIN_PAIRS {
+            problems.push(problem_at(
+                min_seeds,
+                format!(
+                    "`min_seeds` must be at least {LEAST_MIN_PAIRS}: an exact sign-flip test of fewer pairs can never \
+                     reach p < 0.05, so its verdicts would not be supported"
+                ),
+            ));
+        }
+    }
+    for experiment in parsed.experiments.get_ref() {
         if !is_file_name(experiment.id.get_ref()) {
             problems.push(problem_at(
                 &experiment.id,
@@ -424,7 +438,7 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
     let mut failed: Vec<String> = Vec::new();
     // Diagnostics of the files the study names, shown before the study's own problems.
     let mut shown = String::new();
-    for experiment in &parsed.experiments {
+    for experiment in parsed.experiments.get_ref() {
         let id = experiment.id.get_ref().clone();
         if experiments.iter().any(|earlier| earlier.id == id) {
             problems.push(problem_at(&experiment.id, format!("experiment `{id}` is defined twice")));
@@ -495,6 +509,12 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
     };
     let mut figures = Vec::new();
     for figure in &parsed.figures {
+        if !figure.published.get_ref().is_finite() {
+            problems.push(problem_at(
+                &figure.published,
+                format!("a published figure must be a finite number, found {}", figure.published.get_ref()),
+            ));
+        }
         if let Some(index) = find(&figure.experiment, &mut problems) {
             check_measure(index, &figure.measure, &mut problems);
             figures.push(Figure {
@@ -502,7 +522,7 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
                 row: figure.row.clone(),
                 experiment: figure.experiment.get_ref().clone(),
                 measure: figure.measure.get_ref().clone(),
-                published: figure.published,
+                published: *figure.published.get_ref(),
                 source: figure.source.clone(),
                 reproducible: figure.reproducible && figure.unreproducible.is_none(),
                 unreproducible: cited_note(&figure.unreproducible, &mut problems),
@@ -513,6 +533,17 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
     for comparison in &parsed.comparisons {
         let (a, b) = (find(&comparison.a, &mut problems), find(&comparison.b, &mut problems));
         if let (Some(a), Some(b)) = (a, b) {
+            let b_measure = comparison.b_measure.as_ref().map_or(comparison.measure.get_ref(), Spanned::get_ref);
+            if a == b && b_measure == comparison.measure.get_ref() {
+                problems.push(problem_at(
+                    &comparison.b,
+                    format!(
+                        "experiment `{}` is compared with itself on the same measure: every paired difference is \
+                         zero, so the comparison says nothing",
+                        comparison.a.get_ref()
+                    ),
+                ));
+            }
             check_measure(a, &comparison.measure, &mut problems);
             check_measure(b, comparison.b_measure.as_ref().unwrap_or(&comparison.measure), &mut problems);
             if let Some(relative) = &comparison.relative_to {
@@ -642,7 +673,7 @@ pub fn load_study_text(origin: Origin, text: &str, reading: &Reading) -> Result<
         curves,
         bars,
         trajectories,
-        min_seeds: parsed.min_seeds.unwrap_or(DEFAULT_MIN_PAIRS),
+        min_seeds: parsed.min_seeds.as_ref().map_or(DEFAULT_MIN_PAIRS, |seeds| *seeds.get_ref()),
         notes,
     })
 }
@@ -738,7 +769,13 @@ fn load_experiment(
         Err(setup_problems) => {
             for problem in setup_problems {
                 let written_at = match &problem {
-                    SetupProblem::Protocol(_) => experiment.trials.span(),
+                    SetupProblem::Protocol(_) => {
+                        if (1..=subsume_runtime::run::experiment::MAX_TRIALS).contains(experiment.trials.get_ref()) {
+                            experiment.steps.span()
+                        } else {
+                            experiment.trials.span()
+                        }
+                    }
                     SetupProblem::Override { index, .. } | SetupProblem::Setting { index, .. } => {
                         // An override a reading added is not in the file: it is placed at the id.
                         experiment.set.get(*index).map_or(experiment.id.span(), Spanned::span)

@@ -3,6 +3,7 @@
 //! numbers. It shows which conclusions belong to the architecture and which to a modelling
 //! choice.
 
+use crate::markdown;
 use crate::study::readings::Reading;
 use crate::study::stats::{Estimate, Verdict};
 use crate::study::summary::{ComparisonResult, StudySummary};
@@ -210,11 +211,17 @@ impl Robustness {
              default column's difference is A - B with its 95% interval.\n"
         );
         for reading in &self.readings {
-            let _ = writeln!(out, "- `{}` ({}): {}", reading.id, reading.label, reading.argument);
+            let _ = writeln!(
+                out,
+                "- {} ({}): {}",
+                markdown::code(&reading.id),
+                markdown::text(&reading.label),
+                markdown::text(&reading.argument)
+            );
         }
         let _ = write!(out, "\n| study | claim | A - B, default (95% CI) |");
         for reading in &self.readings {
-            let _ = write!(out, " {} |", reading.id);
+            let _ = write!(out, " {} |", markdown::text(&reading.id));
         }
         let _ = write!(out, "\n|---|---|---|");
         for _ in &self.readings {
@@ -225,9 +232,9 @@ impl Robustness {
             let _ = write!(
                 out,
                 "| {} | {} ({}){} | {} |",
-                row.study,
-                row.claim,
-                row.source,
+                markdown::text(&row.study),
+                markdown::text(&row.claim),
+                markdown::text(&row.source),
                 if row.unreproducible { ", unreproducible as published: not counted" } else { "" },
                 format_estimate(&row.default_difference)
             );
@@ -249,8 +256,8 @@ impl Robustness {
             let fit = &self.fits[index];
             let _ = writeln!(
                 out,
-                "| `{}` | {} of {} inside (p = {:.3} against the best) | {} | {} | {} | {} | {} |",
-                reading.id,
+                "| {} | {} of {} inside (p = {:.3} against the best) | {} | {} | {} | {} | {} |",
+                markdown::code_cell(&reading.id),
                 fit.inside,
                 fit.checked,
                 fit.p_against_best,
@@ -281,7 +288,7 @@ impl Robustness {
             .filter(|row| plausible.iter().all(|index| row.outcomes[*index].1 == Some(Outcome::Holds)))
             .count();
         let names = |indices: &mut dyn Iterator<Item = usize>| {
-            indices.map(|index| format!("`{}`", self.readings[index].id)).collect::<Vec<_>>().join(", ")
+            indices.map(|index| markdown::code(&self.readings[index].id)).collect::<Vec<_>>().join(", ")
         };
         let refuted = names(&mut (0..self.readings.len()).filter(|index| self.fits[*index].refuted));
         let _ = writeln!(

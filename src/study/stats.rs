@@ -418,6 +418,11 @@ impl Verdict {
 /// The least paired seeds for any verdict, unless a study or `ab` says otherwise.
 pub const DEFAULT_MIN_PAIRS: usize = 10;
 
+/// The fewest paired seeds a study or `ab` may ask a verdict of: an exact two-sided sign-flip
+/// test of n pairs cannot give p below 2 / 2^n, which is 0.0625 at 5 pairs, so fewer than 6
+/// could only ever give verdicts the test behind them does not support.
+pub const LEAST_MIN_PAIRS: usize = 6;
+
 /// chosen: without a margin stated for a claim, two arms are equivalent when their difference
 /// stays within a tenth of the reference arm's mean; a smaller difference is not one these
 /// papers would call an effect.

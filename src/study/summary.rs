@@ -117,8 +117,23 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
     if found != expected {
         let missing: Vec<String> = expected.iter().filter(|seed| !found.contains(seed)).map(u64::to_string).collect();
         let doubled = found.windows(2).any(|pair| pair[0] == pair[1]);
+        let mut extra: Vec<u64> = found.iter().copied().filter(|seed| *seed > seeds as u64).collect();
+        extra.dedup();
+        let extra_note = match (extra.first(), extra.last()) {
+            (Some(first), Some(last)) => format!(
+                "; the runs also hold seed{} {}, from a run with more seeds: give --seeds {last} to include them, \
+                 or another --out",
+                if extra.len() == 1 { "" } else { "s" },
+                if extra.len() <= 8 {
+                    extra.iter().map(u64::to_string).collect::<Vec<_>>().join(", ")
+                } else {
+                    format!("{first} to {last} ({} seeds)", extra.len())
+                }
+            ),
+            _ => String::new(),
+        };
         return Err(format!(
-            "study `{}` needs seeds 1 to {seeds} exactly once{}{}",
+            "study `{}` needs seeds 1 to {seeds} exactly once{}{}{extra_note}",
             study.name,
             if missing.is_empty() { String::new() } else { format!("; missing: {}", missing.join(", ")) },
             if doubled { "; some seeds appear twice" } else { "" }

@@ -1,6 +1,7 @@
 //! The report of one or more studies as Markdown (and the same tables on the terminal), JSON
 //! and CSV.
 
+use crate::markdown;
 use crate::study::file::Expectation;
 use crate::study::robustness::Robustness;
 use crate::study::stats::Estimate;
@@ -59,22 +60,25 @@ pub fn markdown_preamble(wall_note: &str) -> String {
 pub fn study_markdown(summary: &StudySummary) -> String {
     let mut out = String::new();
     {
-        let _ = writeln!(out, "## {}: {}\n", summary.name, summary.title);
+        let _ = writeln!(out, "## {}: {}\n", markdown::text(&summary.name), markdown::text(&summary.title));
         if !summary.description.is_empty() {
-            let _ = writeln!(out, "{}\n", summary.description.trim());
+            let _ = writeln!(out, "{}\n", markdown::paragraphs(summary.description.trim()));
         }
         let _ = writeln!(out, "{} seeds per experiment.\n", summary.seeds);
         let _ = writeln!(out, "| experiment | architecture | world | protocol |\n|---|---|---|---|");
         for id in &summary.experiment_order {
             let experiment = &summary.experiments[id];
-            let tables = experiment
-                .tables_from
-                .as_ref()
-                .map_or(String::new(), |source| format!(", tables of `{source}` reloaded every trial"));
+            let tables = experiment.tables_from.as_ref().map_or(String::new(), |source| {
+                format!(", tables of {} reloaded every trial", markdown::code_cell(source))
+            });
             let _ = writeln!(
                 out,
-                "| `{id}` | {} | {} | {} x {} moves{tables} |",
-                experiment.architecture, experiment.world, experiment.trials, experiment.steps
+                "| {} | {} | {} | {} x {} moves{tables} |",
+                markdown::code_cell(id),
+                markdown::text(&experiment.architecture),
+                markdown::text(&experiment.world),
+                experiment.trials,
+                experiment.steps
             );
         }
         let mut table = "";
@@ -83,12 +87,15 @@ pub fn study_markdown(summary: &StudySummary) -> String {
                 table = &figure.figure.table;
                 let _ = writeln!(
                     out,
-                    "\n### {table}\n\n| figure | published | ours (95% CI) | 95% of single runs | published inside |\n|---|---|---|---|---|"
+                    "\n### {}\n\n| figure | published | ours (95% CI) | 95% of single runs | published inside |\n|---|---|---|---|---|",
+                    markdown::text(table)
                 );
             }
             let ours = figure.ours.as_ref().map_or("-".to_string(), format_estimate);
             let note_title = |id: &str| {
-                summary.notes.iter().find(|note| note.id == id).map_or(id.to_string(), |note| note.title.clone())
+                markdown::text(
+                    &summary.notes.iter().find(|note| note.id == id).map_or(id.to_string(), |note| note.title.clone()),
+                )
             };
             let inside = match figure.published_within_prediction {
                 _ if figure.figure.unreproducible.is_some() => format!(
@@ -100,15 +107,18 @@ pub fn study_markdown(summary: &StudySummary) -> String {
                 Some(false) => "no".into(),
                 None => "-".into(),
             };
-            let source =
-                if figure.figure.source.is_empty() { String::new() } else { format!(" ({})", figure.figure.source) };
+            let source = if figure.figure.source.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", markdown::text(&figure.figure.source))
+            };
             let prediction = figure
                 .prediction95
                 .map_or("-".to_string(), |[low, high]| format!("[{}, {}]", format_number(low), format_number(high)));
             let _ = writeln!(
                 out,
                 "| {}{source} | {} | {ours} | {prediction} | {inside} |",
-                figure.figure.row,
+                markdown::text(&figure.figure.row),
                 format_number(figure.figure.published)
             );
         }
@@ -129,13 +139,13 @@ pub fn study_markdown(summary: &StudySummary) -> String {
                 let measure = comparison.comparison.compared_quantity();
                 let _ = writeln!(
                     out,
-                    "| {} ({}) | `{}` | `{}`: {} | `{}`: {} | {} | {:.2} | {:.2} | {} | {} | [{} seeds](report.html#{}) |",
-                    comparison.comparison.claim,
-                    comparison.comparison.source,
-                    measure,
-                    comparison.comparison.a,
+                    "| {} ({}) | {} | {}: {} | {}: {} | {} | {:.2} | {:.2} | {} | {} | [{} seeds](report.html#{}) |",
+                    markdown::text(&comparison.comparison.claim),
+                    markdown::text(&comparison.comparison.source),
+                    markdown::code_cell(&measure),
+                    markdown::code_cell(&comparison.comparison.a),
                     format_estimate(&comparison.a_estimate),
-                    comparison.comparison.b,
+                    markdown::code_cell(&comparison.comparison.b),
                     format_estimate(&comparison.b_estimate),
                     format_estimate(&comparison.paired.difference),
                     comparison.paired.p_improvement_paired,
@@ -184,7 +194,7 @@ pub fn study_markdown(summary: &StudySummary) -> String {
         if !summary.notes.is_empty() {
             let _ = writeln!(out, "\n### Unreproducible as published\n");
             for note in &summary.notes {
-                let _ = writeln!(out, "**{}**. {}\n", note.title, note.text);
+                let _ = writeln!(out, "**{}**. {}\n", markdown::text(&note.title), markdown::paragraphs(&note.text));
             }
         }
         let _ = writeln!(out);

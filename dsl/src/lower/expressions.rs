@@ -43,6 +43,17 @@ impl Lowerer {
                     );
                     return Predicate::Const(false);
                 }
+                if actions.is_empty() {
+                    self.error(
+                        Diagnostic::new(
+                            Code::EmptyActionSet,
+                            *span,
+                            "`action in { }` names no action, so it never holds",
+                        )
+                        .with_label("always false")
+                        .with_hint("name the actions it should match, such as `action in { left22, right22 }`"),
+                    );
+                }
                 let mut indices: Vec<usize> = actions.iter().filter_map(|action| self.action(action)).collect();
                 indices.sort_unstable();
                 indices.dedup();

@@ -43,6 +43,22 @@ pub struct NamedText<'a> {
     pub text: &'a str,
 }
 
+/// A table file's text, and whether one without a checksum may be loaded.
+#[derive(Debug, Clone, Copy)]
+pub struct TablesText<'a> {
+    pub file: NamedText<'a>,
+    pub unsigned: UnsignedTables,
+}
+
+/// What to do with a table file that carries no checksum (format version 1, from before
+/// checksums): such a file cannot show that it was damaged or edited, so it is refused unless
+/// the user says it is meant (`--allow-unsigned`: old files, or tables written on purpose).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UnsignedTables {
+    Refuse,
+    Load,
+}
+
 /// Everything an experiment is made of, before it is checked.
 pub struct ExperimentSetup<'a> {
     /// The compiled plan and the robot profile the compiler resolved for it.
@@ -53,7 +69,7 @@ pub struct ExperimentSetup<'a> {
     /// `KEY=VALUE` overrides, applied in order, each checked like the architecture file.
     pub overrides: &'a [String],
     /// A table file to reload before every trial (the transfer protocol of [M97]).
-    pub tables: Option<NamedText<'a>>,
+    pub tables: Option<TablesText<'a>>,
     pub trials: u32,
     pub steps: u32,
 }
@@ -285,9 +301,9 @@ impl Experiment {
         });
         let tables = match setup.tables {
             None => None,
-            Some(file) => {
+            Some(TablesText { file, unsigned }) => {
                 let layout = TableLayout::of_plan(&plan, &codec);
-                match TablesFile::from_json(file.origin, file.text)
+                match TablesFile::from_json(file.origin, file.text, unsigned)
                     .and_then(|tables| tables.check_fits(&layout, &codec, file.origin).map(|()| tables))
                 {
                     Ok(tables) => Some(Arc::new(tables)),

@@ -17,4 +17,4 @@ pub mod tables_file;
 pub mod trace;
 pub mod trial;
 
-pub use experiment::{Experiment, Protocol};
+pub use experiment::{Experiment, Protocol, TablesText, UnsignedTables};

@@ -5,11 +5,13 @@ use crate::learn::clustering::{Cluster, MAX_CLUSTERS};
 use crate::learn::codec::StateCodec;
 use crate::learn::learner::{LearnedValues, TableEncoding};
 use crate::run::agent::Agent;
+use crate::run::experiment::UnsignedTables;
 use serde::{Deserialize, Serialize};
 use subsume_dsl::plan::{Control, Plan};
 
 pub(crate) const TABLES_FORMAT: &str = "subsume-tables";
-/// Version 2 added `checksum`; version 1 files (without one) still load.
+/// Version 2 added `checksum`; version 1 files (without one) load only when asked
+/// ([`UnsignedTables::Load`]).
 pub(crate) const TABLES_VERSION: u32 = 2;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -187,7 +189,7 @@ impl TablesFile {
 
     /// Reads a table file, with a clear message for another format, a newer version, or a
     /// corrupt or truncated file.
-    pub fn from_json(origin: &str, text: &str) -> Result<TablesFile, String> {
+    pub fn from_json(origin: &str, text: &str, unsigned: UnsignedTables) -> Result<TablesFile, String> {
         let header: serde_json::Value = serde_json::from_str(text)
             .map_err(|error| format!("{origin}: not a readable table file (corrupt or truncated?): {error}"))?;
         match header.get("format").and_then(|format| format.as_str()) {
@@ -210,6 +212,13 @@ impl TablesFile {
             None => return Err(format!("{origin}: field `version` is missing or not a number")),
         }
         let tables: TablesFile = serde_json::from_value(header).map_err(|error| format!("{origin}: {error}"))?;
+        if tables.version < 2 && unsigned == UnsignedTables::Refuse {
+            return Err(format!(
+                "{origin}: a version {} table file carries no checksum, so a damaged or edited value would load \
+                 unnoticed; save the tables again with this subsume, or pass --allow-unsigned to load it as it is",
+                tables.version
+            ));
+        }
         if tables.version >= 2 {
             let expected = tables.content_checksum();
             match &tables.checksum {

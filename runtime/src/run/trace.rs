@@ -217,6 +217,29 @@ impl Trace {
     /// The columns of every trial agree in length and every index is in range, so that a
     /// viewer can read any move without checking.
     fn check(&self) -> Result<(), String> {
+        self.check_header()?;
+        let [width, height] = self.arena_in;
+        // Poses are inside the arena, give or take a robot's reach past a wall's skin.
+        let slack = 100.0;
+        let inside = |x: f32, y: f32| (-slack..=width + slack).contains(&x) && (-slack..=height + slack).contains(&y);
+        let bits = self.state_bits.len();
+        let columns = self.coverage_columns;
+        let cells = columns as u64 * (f64::from(height / self.coverage_cell_in).ceil() as u64).max(1);
+        for (number, trial) in self.trials.iter().enumerate() {
+            let sane =
+                trial.robot.iter().all(|[x, y, heading]| inside(*x, *y) && heading.is_finite() && heading.abs() <= 1e3)
+                    && trial.box_starts.iter().all(|[x, y]| inside(*x, *y))
+                    && trial.pushes.iter().all(|(_, _, [x, y])| inside(*x, *y))
+                    && trial.percepts.iter().all(|percept| bits >= 32 || percept >> bits == 0)
+                    && trial.covered_cells.iter().all(|cell| u64::from(*cell) < cells);
+            if !sane {
+                return Err(format!(
+                    "trial {}: a pose, box, percept or covered cell lies outside the {width} x {height} in arena or \
+                     the {bits} state bits the trace declares",
+                    number + 1
+                ));
+            }
+        }
         for (number, trial) in self.trials.iter().enumerate() {
             let moves = trial.actions.len();
             let whole = trial.robot.len() == moves + 1
@@ -240,6 +263,58 @@ impl Trace {
             if !in_range {
                 return Err(format!("trial {}: an index or value is out of range", number + 1));
             }
+        }
+        Ok(())
+    }
+
+    /// The numbers every drawing of the trace divides or scales by are real and in the range a
+    /// world can have (lengths 0.01 in to 1e6 in, as `World` checks them), and the trace has
+    /// something to show.
+    fn check_header(&self) -> Result<(), String> {
+        let length = |value: f32| value.is_finite() && (0.01..=1e6).contains(&value);
+        if self.trials.is_empty() {
+            return Err("it records no trial; record a run with `subsume run ... --trace FILE`".into());
+        }
+        if !self.arena_in.iter().all(|side| length(*side)) {
+            return Err(format!("the arena {:?} in is not two lengths from 0.01 to 1e6 in", self.arena_in));
+        }
+        if !length(self.coverage_cell_in) || !length(self.box_size_in) || !length(self.unit.1) {
+            return Err(format!(
+                "the coverage cell ({} in), box size ({} in) or unit ({}) is not a length from 0.01 to 1e6 in",
+                self.coverage_cell_in, self.box_size_in, self.unit.1
+            ));
+        }
+        let columns = (self.arena_in[0] / self.coverage_cell_in).ceil() as usize;
+        if self.coverage_columns == 0 || self.coverage_columns.abs_diff(columns) > 1 {
+            return Err(format!(
+                "{} coverage columns do not fit a {} in arena in {} in cells",
+                self.coverage_columns, self.arena_in[0], self.coverage_cell_in
+            ));
+        }
+        let rows = (self.arena_in[1] / self.coverage_cell_in).ceil() as u64;
+        if self.coverage_columns as u64 * rows > 1_000_000 {
+            return Err(format!(
+                "its coverage grid has {} cells; a world has at most 1,000,000",
+                self.coverage_columns as u64 * rows
+            ));
+        }
+        if !self.obstacles.iter().flatten().all(|value| value.is_finite() && value.abs() <= 2e6) {
+            return Err("an obstacle's corner is not a finite length".into());
+        }
+        let bits = self.state_bits.len();
+        let sensors = &self.sensors;
+        let sensible = length(sensors.radius_in)
+            && sensors.cone_deg.is_finite()
+            && (0.0..=360.0).contains(&sensors.cone_deg)
+            && sensors.units.iter().flatten().all(|angle| angle.is_finite() && angle.abs() <= 360.0)
+            && sensors.bins.iter().all(|(_, near, far)| near.is_finite() && far.is_finite() && near <= far)
+            && sensors.unit_bits.iter().flatten().all(|bit| *bit < bits)
+            && sensors.bump_bit < bits
+            && sensors.stuck_bit < bits;
+        if !sensible {
+            return Err(format!(
+                "the sensors' sketch names a bit past the {bits} state bits, or a range or angle that is not one"
+            ));
         }
         Ok(())
     }

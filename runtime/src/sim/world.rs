@@ -308,7 +308,7 @@ impl World {
     /// Reads a world file from disk.
     pub fn load(path: &Path, body: &RobotBody) -> Result<World, FileProblems> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
+        let text = subsume_dsl::user_file::read_text(path)
             .map_err(|error| FileProblems::whole_file(&file, format!("cannot read it: {error}")))?;
         World::from_toml(&file, &text, body)
     }
@@ -338,6 +338,11 @@ impl World {
     /// needs the values the earlier one checked.
     pub(crate) fn from_file(world: &WorldFile, body: &RobotBody) -> Result<World, Vec<FieldProblem>> {
         let mut check = Checks { scale: world.units.inches(), problems: Vec::new() };
+        // The name is shown in titles, pictures and pages: one line of printable text.
+        if world.name.trim().is_empty() || world.name.chars().any(char::is_control) || world.name.chars().count() > 200
+        {
+            check.fail::<()>("name", "a world's name must be one line of 1 to 200 printable characters");
+        }
         let width = check.length("arena.width", world.arena.width);
         let height = check.length("arena.height", world.arena.height);
         let coverage_cell = check.length("coverage_cell", world.coverage_cell);
