@@ -110,19 +110,36 @@ fn small_study() -> String {
         .replace("../../", &format!("{}/", workspace().display()))
 }
 
+/// The small test study written into a fresh scratch folder, and the `--out` it runs into.
+struct SmallStudy {
+    directory: common::Scratch,
+    study: std::path::PathBuf,
+    out: std::path::PathBuf,
+}
+
+impl SmallStudy {
+    fn new(name: &str) -> SmallStudy {
+        let directory = scratch(name, true);
+        let study = directory.join("study.toml");
+        std::fs::write(&study, small_study()).unwrap();
+        let out = directory.join("out");
+        SmallStudy { directory, study, out }
+    }
+
+    /// `subsume study` of it with `--seeds seeds --quiet --out OUT` and `extra`.
+    fn run(&self, seeds: &str, extra: &[&str]) -> std::process::Output {
+        let mut arguments =
+            vec!["study", path_str(&self.study), "--seeds", seeds, "--quiet", "--out", path_str(&self.out)];
+        arguments.extend_from_slice(extra);
+        subsume(&arguments)
+    }
+}
+
 #[test]
 fn a_torn_journal_line_is_dropped_and_reported_on_resume() {
-    let directory = scratch("torn", true);
-    let study = directory.join("study.toml");
-    std::fs::write(&study, small_study()).unwrap();
-    let out = directory.join("out");
-    let run = |seeds: &str, resume: bool| {
-        let mut arguments = vec!["study", path_str(&study), "--seeds", seeds, "--quiet", "--out", path_str(&out)];
-        if resume {
-            arguments.push("--resume");
-        }
-        subsume(&arguments)
-    };
+    let small = SmallStudy::new("torn");
+    let (study, out) = (&small.study, &small.out);
+    let run = |seeds: &str, resume: bool| small.run(seeds, if resume { &["--resume"] } else { &[] });
     assert!(run("2", false).status.success());
     // A kill in the middle of a write leaves a record without its newline.
     let journal = out.join("runs.jsonl");
@@ -361,15 +378,9 @@ fn journal_seeds(journal: &std::path::Path) -> Vec<u64> {
 /// line and how to keep what is before it, not a record skipped in silence and appended after.
 #[test]
 fn a_changed_journal_record_is_named_not_skipped() {
-    let directory = scratch("changed-record", true);
-    let study = directory.join("study.toml");
-    std::fs::write(&study, small_study()).unwrap();
-    let out = directory.join("out");
-    let run = |extra: &[&str]| {
-        let mut arguments = vec!["study", path_str(&study), "--seeds", "3", "--quiet", "--out", path_str(&out)];
-        arguments.extend_from_slice(extra);
-        subsume(&arguments)
-    };
+    let small = SmallStudy::new("changed-record");
+    let out = &small.out;
+    let run = |extra: &[&str]| small.run("3", extra);
     assert!(run(&[]).status.success());
     let journal = out.join("runs.jsonl");
     let mut changed = std::fs::read_to_string(&journal).unwrap();
@@ -389,16 +400,14 @@ fn a_changed_journal_record_is_named_not_skipped() {
 #[cfg(unix)]
 #[test]
 fn a_journal_that_is_a_link_is_refused() {
-    let directory = scratch("linked-journal", true);
-    let study = directory.join("study.toml");
-    std::fs::write(&study, small_study()).unwrap();
-    let out = directory.join("out");
-    assert!(subsume(&["study", path_str(&study), "--seeds", "1", "--quiet", "--out", path_str(&out)]).status.success());
+    let small = SmallStudy::new("linked-journal");
+    let (directory, out) = (&small.directory, &small.out);
+    assert!(small.run("1", &[]).status.success());
     let victim = directory.join("victim.txt");
     std::fs::write(&victim, "first line\nsecond line without end").unwrap();
     std::fs::remove_file(out.join("runs.jsonl")).unwrap();
     std::os::unix::fs::symlink(&victim, out.join("runs.jsonl")).unwrap();
-    let output = subsume(&["study", path_str(&study), "--seeds", "2", "--quiet", "--out", path_str(&out), "--resume"]);
+    let output = small.run("2", &["--resume"]);
     assert_eq!(output.status.code(), Some(1), "{}", text(&output));
     assert!(text(&output).contains("not a regular file (a symbolic link)"), "{}", text(&output));
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "first line\nsecond line without end");
@@ -411,11 +420,9 @@ fn a_journal_that_is_a_link_is_refused() {
 #[cfg(unix)]
 #[test]
 fn a_full_disk_stops_a_study_with_a_whole_journal_and_a_way_to_resume() {
-    let directory = scratch("full-disk", true);
-    let study = directory.join("study.toml");
-    std::fs::write(&study, small_study()).unwrap();
-    let out = directory.join("out");
-    let arguments = ["study", path_str(&study), "--seeds", "40", "--quiet", "--out", path_str(&out)];
+    let small = SmallStudy::new("full-disk");
+    let out = &small.out;
+    let arguments = ["study", path_str(&small.study), "--seeds", "40", "--quiet", "--out", path_str(out)];
     let output = subsume_with_file_limit(64, &arguments);
     assert_eq!(output.status.code(), Some(1), "{}", text(&output));
     let shown = text(&output);
@@ -429,9 +436,7 @@ fn a_full_disk_stops_a_study_with_a_whole_journal_and_a_way_to_resume() {
         .filter(|name| name.ends_with(".tmp"))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
-    let mut resumed = arguments.to_vec();
-    resumed.push("--resume");
-    let output = subsume(&resumed);
+    let output = small.run("40", &["--resume"]);
     assert!(output.status.success(), "{}", text(&output));
     assert_eq!(journal_seeds(&out.join("runs.jsonl")), (1..=40).collect::<Vec<u64>>());
 }
@@ -466,17 +471,9 @@ fn sigterm_keeps_the_finished_seeds_and_says_how_to_resume() {
 /// `--resume` on a folder of finished results without a journal would overwrite them: refused.
 #[test]
 fn resume_without_a_journal_does_not_overwrite_results() {
-    let directory = scratch("resume-no-journal", true);
-    let study = directory.join("study.toml");
-    std::fs::write(&study, small_study()).unwrap();
-    let out = directory.join("out");
-    let run = |resume: bool| {
-        let mut arguments = vec!["study", path_str(&study), "--seeds", "1", "--quiet", "--out", path_str(&out)];
-        if resume {
-            arguments.push("--resume");
-        }
-        subsume(&arguments)
-    };
+    let small = SmallStudy::new("resume-no-journal");
+    let out = &small.out;
+    let run = |resume: bool| small.run("1", if resume { &["--resume"] } else { &[] });
     assert!(run(false).status.success());
     std::fs::remove_file(out.join("runs.jsonl")).unwrap();
     let before = std::fs::read(out.join("results.json")).unwrap();
@@ -513,6 +510,14 @@ fn merge_takes_the_output_lock() {
     drop(lock);
     let output = merge();
     assert!(output.status.success(), "{}", text(&output));
+    // Without --study, merge takes `reproduce`'s studies, and says so when the shards are not.
+    let output = subsume(&["merge", path_str(&journal), "--out", path_str(&directory.join("elsewhere"))]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(
+        text(&output).contains("not of the studies of `reproduce`") && text(&output).contains("--study FILE"),
+        "{}",
+        text(&output)
+    );
 }
 
 /// With the trace too large for the disk, `run` still writes the tables and the JSON, and
@@ -678,17 +683,8 @@ fn nonsense_in_a_study_is_refused_at_its_field() {
 /// A resume asked for fewer seeds than the journal holds names the seeds it cannot use.
 #[test]
 fn resuming_with_fewer_seeds_names_the_extra_ones() {
-    let directory = scratch("fewer-seeds", true);
-    let study = directory.join("study.toml");
-    std::fs::write(&study, small_study()).unwrap();
-    let out = directory.join("out");
-    let run = |seeds: &str, resume: bool| {
-        let mut arguments = vec!["study", path_str(&study), "--seeds", seeds, "--quiet", "--out", path_str(&out)];
-        if resume {
-            arguments.push("--resume");
-        }
-        subsume(&arguments)
-    };
+    let small = SmallStudy::new("fewer-seeds");
+    let run = |seeds: &str, resume: bool| small.run(seeds, if resume { &["--resume"] } else { &[] });
     assert!(run("4", false).status.success());
     let output = run("2", true);
     assert_eq!(output.status.code(), Some(1), "{}", text(&output));
