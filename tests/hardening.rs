@@ -166,7 +166,7 @@ fn a_torn_journal_line_is_dropped_and_reported_on_resume() {
     assert_eq!(seeds, [1, 2, 3, 4], "{lines}");
     assert!(lines.ends_with('\n'));
     // An edited study does not reuse the runs of the old one, and says so.
-    std::fs::write(&study, small_study().replacen("steps = ", "steps = 1", 1)).unwrap();
+    std::fs::write(study, small_study().replacen("steps = ", "steps = 1", 1)).unwrap();
     let output = run("4", true);
     assert!(output.status.success(), "{}", text(&output));
     assert!(text(&output).contains("4 of 4 seed runs"), "{}", text(&output));
@@ -429,7 +429,7 @@ fn a_full_disk_stops_a_study_with_a_whole_journal_and_a_way_to_resume() {
     assert!(shown.contains("--resume") && !shown.contains("panicked"), "{shown}");
     let kept = journal_seeds(&out.join("runs.jsonl"));
     assert!(kept.len() < 40, "the limit did not bite: {kept:?}");
-    let leftovers: Vec<String> = std::fs::read_dir(&out)
+    let leftovers: Vec<String> = std::fs::read_dir(out)
         .unwrap()
         .flatten()
         .map(|entry| entry.file_name().to_string_lossy().to_string())
