@@ -649,8 +649,9 @@ fn print_world(out: &mut String, world: &WorldRecord, summary: &StudySummary, ar
         out,
         "\n{} comparisons on this world; {}. ^ higher is better, v lower is better, blank: neither (verdict \
          says higher or lower). Means: Student t 95% intervals for unbounded measures, percentile bootstrap for \
-         bounded ones; A - B: paired by seed, percentile bootstrap (4,000 resamples, seeded). P pair: share of \
-         seeds on which A beats B; P all: rliable's probability of improvement over all pairs of runs. \
+         bounded ones; A - B: paired by seed, Student t. P pair: share of seeds on which A is better than B \
+         (lower where lower is better; higher where neither is better); P all: rliable's probability of \
+         improvement over all pairs of runs, the same way round. \
          Equivalent: the 90% interval of A - B lies within +-{}% of B's mean (two one-sided tests). No verdict \
          below {} paired seeds.",
         summary.comparisons.len(),

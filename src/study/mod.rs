@@ -17,3 +17,6 @@ pub mod robustness;
 pub mod stats;
 pub mod summary;
 pub mod write;
+
+#[cfg(test)]
+mod calibration_tests;

@@ -64,9 +64,16 @@ pub fn estimate(values: &[f64]) -> Estimate {
     if n == 1 {
         return Estimate { mean, ci95: [f64::NAN, f64::NAN], n, method: IntervalMethod::None };
     }
+    Estimate { mean, ci95: t_interval(values, 0.95), n, method: IntervalMethod::StudentT }
+}
+
+/// The Student-t interval of the mean at `level` (two or more values).
+fn t_interval(values: &[f64], level: f64) -> [f64; 2] {
+    let n = values.len();
+    let mean = mean_of(values);
     let variance = values.iter().map(|value| (value - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    let half = t_quantile(0.95, n - 1) * (variance / n as f64).sqrt();
-    Estimate { mean, ci95: [mean - half, mean + half], n, method: IntervalMethod::StudentT }
+    let half = t_quantile(level, n - 1) * (variance / n as f64).sqrt();
+    [mean - half, mean + half]
 }
 
 /// [`estimate`] from the count, sum and sum of squares of the values (each exact, rounded once),
@@ -440,13 +447,16 @@ pub struct Judgement {
 /// Everything a paired comparison of A and B reports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Paired {
-    /// A - B over the paired seeds, with its 95% percentile bootstrap interval.
+    /// A - B over the paired seeds, with its 95% Student-t interval.
     pub difference: Estimate,
-    /// The 90% percentile bootstrap interval of A - B (two one-sided tests at 5%).
+    /// The 90% Student-t interval of A - B (two one-sided tests at 5%).
     pub difference_ci90: [f64; 2],
     /// The equivalence margin used.
     pub margin: f64,
+    /// The share of seeds on which A is better than B (ties half): lower for a lower-is-better
+    /// measure, higher otherwise.
     pub p_improvement_paired: f64,
+    /// rliable's probability of improvement over every pair of runs, the same way round.
     pub p_improvement_unpaired: f64,
     /// Two-sided sign-flip randomisation p-value, and after Holm's correction when applied.
     pub p_value: f64,
@@ -471,15 +481,13 @@ pub fn compare(a: &[f64], b: &[f64], judgement: Judgement) -> Paired {
             verdict: Verdict::TooFewSeeds,
         };
     }
+    // chosen: the paired differences' Student-t intervals, 95% for a direction and 90% for
+    // equivalence (two one-sided t tests at 5%, statsmodels' `ttost_paired`). The percentile
+    // bootstrap used before is too narrow at the seed counts studies run: over disjoint 10-seed
+    // A/A blocks it declared 10% of identical arms different, where the t test keeps near 5%
+    // (`calibration_tests` below measures it on runs of a real architecture).
     let (difference, difference_ci90) = if n >= 2 {
-        // One set of resamples for both levels: each was drawn from the same seed before.
-        let means = bootstrap_means(&[&differences]).remove(0);
-        let [low, high] = percentile_interval(&means, 0.95);
-        let ci90 = percentile_interval(&means, 0.90);
-        (
-            Estimate { mean: mean_of(&differences), ci95: [low, high], n, method: IntervalMethod::BootstrapPercentile },
-            ci90,
-        )
+        (estimate(&differences), t_interval(&differences, 0.90))
     } else {
         (Estimate { mean: differences[0], ci95: [f64::NAN, f64::NAN], n, method: IntervalMethod::None }, [f64::NAN; 2])
     };
@@ -491,12 +499,18 @@ pub fn compare(a: &[f64], b: &[f64], judgement: Judgement) -> Paired {
     } else {
         directional(&difference, difference_ci90, margin, judgement.direction)
     };
+    // The probabilities of improvement are of A being better, as rliable defines them: for a
+    // lower-is-better measure, of A being lower (and, without a better direction, higher).
+    let (better_a, better_b): (Vec<f64>, Vec<f64>) = match judgement.direction {
+        Direction::LowerIsBetter => (a.iter().map(|x| -x).collect(), b.iter().map(|y| -y).collect()),
+        Direction::HigherIsBetter | Direction::Neither => (a.to_vec(), b.to_vec()),
+    };
     Paired {
         difference,
         difference_ci90,
         margin,
-        p_improvement_paired: paired_probability_of_improvement(a, b),
-        p_improvement_unpaired: probability_of_improvement(a, b),
+        p_improvement_paired: paired_probability_of_improvement(&better_a, &better_b),
+        p_improvement_unpaired: probability_of_improvement(&better_a, &better_b),
         p_value: sign_flip_p_value(&differences),
         p_value_holm: None,
         verdict,
@@ -709,6 +723,22 @@ mod tests {
         let few = Judgement { direction: Direction::HigherIsBetter, margin: None, min_pairs: 10 };
         assert_eq!(compare(&a, &b, few).verdict, Verdict::TooFewSeeds);
         assert_eq!(compare(&[2.0, 2.0, 2.0], &[2.0, 2.0, 2.0], judged(Direction::Neither)).verdict, Verdict::Constant);
+    }
+
+    /// The probabilities of improvement say how often A is better, as the verdict beside them
+    /// does: on a lower-is-better measure, a lower A is an improvement.
+    #[test]
+    fn probabilities_of_improvement_follow_the_direction() {
+        let (low, high) = ([1.0, 1.5, 2.0, 1.0], [3.0, 4.0, 5.0, 4.0]);
+        let lower_is_better = compare(&low, &high, judged(Direction::LowerIsBetter));
+        assert_eq!(lower_is_better.verdict, Verdict::ABetter);
+        assert_eq!((lower_is_better.p_improvement_paired, lower_is_better.p_improvement_unpaired), (1.0, 1.0));
+        let higher_is_better = compare(&low, &high, judged(Direction::HigherIsBetter));
+        assert_eq!(higher_is_better.verdict, Verdict::AWorse);
+        assert_eq!((higher_is_better.p_improvement_paired, higher_is_better.p_improvement_unpaired), (0.0, 0.0));
+        // Without a better direction they are of A higher, as the verdict (`A lower`) is worded.
+        let neither = compare(&low, &high, judged(Direction::Neither));
+        assert_eq!((neither.verdict, neither.p_improvement_paired), (Verdict::ALower, 0.0));
     }
 
     #[test]

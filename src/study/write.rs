@@ -45,8 +45,9 @@ pub fn markdown_preamble(wall_note: &str) -> String {
          unbounded measures, a seeded percentile bootstrap for bounded ones, so no interval leaves its \
          measure's range). 95% of single runs: the prediction interval for one more run; a published figure \
          is one run, so it is compared with this, not with the interval of our mean. Comparisons are paired \
-         by seed: A - B with a seeded percentile bootstrap 95% interval; P(pair) is the share of seeds on \
-         which A beats B, P(all) rliable's probability of improvement over every pair of runs. A verdict \
+         by seed: A - B with its Student-t 95% interval; P(pair) is the share of seeds on which A is \
+         better than B (lower where lower is better; higher for a measure without a better direction), \
+         P(all) rliable's probability of improvement over every pair of runs, the same way round. A verdict \
          knows the measure's direction: better or worse when the 95% interval excludes zero, equivalent \
          when the 90% interval lies within the margin (two one-sided tests; a tenth of B's mean unless the \
          claim states one), inconclusive otherwise, and no verdict below the study's least number of seeds. \
@@ -163,8 +164,9 @@ pub fn study_markdown(summary: &StudySummary) -> String {
             }
             let _ = writeln!(
                 out,
-                "\nA - B: mean of the per-seed differences, percentile bootstrap 95% interval. P(pair): share of \
-                 seeds on which A beats B; P(all): rliable's probability of improvement over every pair of runs. \
+                "\nA - B: mean of the per-seed differences, Student-t 95% interval. P(pair): share of seeds on \
+                 which A is better than B (lower where lower is better); P(all): rliable's probability of \
+                 improvement over every pair of runs, the same way round. \
                  Verdict: better or worse when the interval excludes zero, equivalent when the 90% interval lies \
                  within the margin, no verdict below {} paired seeds.",
                 summary.min_seeds
