@@ -30,6 +30,58 @@ fn wiring_pictures_draw_every_behavior_suppressor_and_rule_without_graphviz() {
     assert!(svg.contains("from any"));
 }
 
+/// Every rule of a state machine is drawn, a rule that stays in its state as a loop; rules are
+/// numbered as the plan and dot number them (file order, from 0); and no two rule labels
+/// overlap, on every shipped state machine and the `new --fsm` template.
+#[test]
+fn fsm_pictures_draw_every_rule_numbered_as_the_plan_with_labels_apart() {
+    let directory = scratch("fsm-pictures", true);
+    let template = directory.join("mine.arch");
+    let output = subsume(&["new", "mine", "--fsm", "-o", path_str(&template)]);
+    assert!(output.status.success(), "{}", text(&output));
+    for architecture in ["obelix6", path_str(&template)] {
+        let output = subsume(&["compile", architecture, "--emit", "svg"]);
+        assert!(output.status.success(), "{}", text(&output));
+        let svg = String::from_utf8(output.stdout).unwrap();
+        let dot = String::from_utf8(subsume(&["compile", architecture, "--emit", "dot"]).stdout).unwrap();
+        // dot's edges: `nA -> nB [label="N: ..."]`, the plan's numbering.
+        let mut numbers: Vec<usize> = dot
+            .lines()
+            .filter(|line| line.contains(" -> "))
+            .map(|line| line.split("label=\"").nth(1).unwrap().split(':').next().unwrap().parse().unwrap())
+            .collect();
+        numbers.sort_unstable();
+        let mut drawn: Vec<usize> = svg
+            .split(r#"<path class="rule" data-rule=""#)
+            .skip(1)
+            .map(|rest| rest.split('"').next().unwrap().parse().unwrap())
+            .collect();
+        drawn.sort_unstable();
+        assert_eq!(drawn, numbers, "{architecture}: one arrow per rule, numbered as the plan");
+        let loops = dot.lines().filter(|line| {
+            let mut ends = line.trim().split(" -> ");
+            matches!((ends.next(), ends.next().and_then(|rest| rest.split(' ').next())), (Some(a), Some(b)) if a == b)
+        });
+        assert!(loops.count() > 0, "{architecture}: the test needs a rule that stays in its state");
+        let boxes: Vec<[f64; 4]> = svg
+            .split("data-box=\"")
+            .skip(1)
+            .map(|rest| {
+                let numbers: Vec<f64> =
+                    rest.split('"').next().unwrap().split(' ').map(|number| number.parse().unwrap()).collect();
+                [numbers[0], numbers[1], numbers[2], numbers[3]]
+            })
+            .collect();
+        assert_eq!(boxes.len(), numbers.len(), "{architecture}: one label per rule");
+        for (index, a) in boxes.iter().enumerate() {
+            for b in &boxes[..index] {
+                let meet = a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+                assert!(!meet, "{architecture}: labels {a:?} and {b:?} overlap");
+            }
+        }
+    }
+}
+
 #[test]
 fn a_trajectory_has_a_legend_scale_bar_and_start_and_end_markers_and_refuses_another_world() {
     let directory = scratch("trajectory", true);
@@ -60,6 +112,51 @@ fn a_trajectory_has_a_legend_scale_bar_and_start_and_end_markers_and_refuses_ano
     assert_eq!(output.status.code(), Some(1));
     assert!(text(&output).contains("was recorded in world `original`"), "{}", text(&output));
     assert!(!directory.join("x.svg").exists());
+}
+
+/// A trace of a world whose layout is drawn per run is drawn on its own run's layout, not on
+/// seed 1's; another seed's layout is refused with the reason, as is a world whose obstacles
+/// are not the ones the trace records.
+#[test]
+fn a_trace_is_drawn_on_the_layout_it_was_recorded_in() {
+    let directory = scratch("trace-layout", true);
+    let trace = directory.join("t.json");
+    let run = ["run", "obelix3", "--world", "cluttered-generated", "--trials", "1", "--steps", "50", "--seed", "5"];
+    let output = subsume(&[&run[..], &["--trace", path_str(&trace)]].concat());
+    assert!(output.status.success(), "{}", text(&output));
+    let (own, named) = (directory.join("own.svg"), directory.join("named.svg"));
+    let output = subsume(&["render", "cluttered-generated", "--trace", path_str(&trace), "-o", path_str(&own)]);
+    assert!(output.status.success(), "{}", text(&output));
+    let output =
+        subsume(&["render", "cluttered-generated", "--trace", path_str(&trace), "--seed", "5", "-o", path_str(&named)]);
+    assert!(output.status.success(), "{}", text(&output));
+    assert_eq!(std::fs::read(&own).unwrap(), std::fs::read(&named).unwrap(), "drawn on seed 5's layout");
+    let output = subsume(&[
+        "render",
+        "cluttered-generated",
+        "--trace",
+        path_str(&trace),
+        "--seed",
+        "1",
+        "-o",
+        path_str(&directory.join("other.svg")),
+    ]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("recorded with seed 5"), "{}", text(&output));
+    // The same name and arena with other obstacles: the file changed since the run.
+    let mut recorded: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&trace).unwrap()).unwrap();
+    recorded["obstacles"][0][0] = serde_json::json!(1.5);
+    std::fs::write(&trace, recorded.to_string()).unwrap();
+    let output = subsume(&[
+        "render",
+        "cluttered-generated",
+        "--trace",
+        path_str(&trace),
+        "-o",
+        path_str(&directory.join("changed.svg")),
+    ]);
+    assert_eq!(output.status.code(), Some(1), "{}", text(&output));
+    assert!(text(&output).contains("obstacles that are not those of"), "{}", text(&output));
 }
 
 #[test]

@@ -22,9 +22,10 @@ pub struct RenderArguments {
     #[arg(long)]
     pub trial: Option<usize>,
     /// For a world that draws its layout per run (`[generate] layout = "per_run"`), draw the
-    /// layout of the run with this seed.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
+    /// layout of the run with this seed: 1 by default, and the trace's own seed with `--trace`
+    /// (another seed's layout is refused there: the path would run through its obstacles).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// How the path of a trace is coloured: by the behavior in control, or by time.
     #[arg(long, value_enum, default_value_t = PathColour::Behavior)]
     pub colour_by: PathColour,
@@ -42,21 +43,30 @@ pub struct RenderArguments {
 pub fn run(arguments: &RenderArguments) -> Result<ExitCode, String> {
     let body = load_body(&arguments.robot, &arguments.world)?;
     let world = load_world(&arguments.world, &body)?;
-    let world = world.for_run(arguments.seed);
     let trace = match &arguments.trace {
         Some(path) => {
             let origin = path.display().to_string();
             let text =
                 subsume_dsl::user_file::read_text(path).map_err(|error| format!("cannot read {origin}: {error}"))?;
             let trace = Trace::from_json(&origin, &text)?;
-            trace.check_world(&origin, &world)?;
-            if trace.trials.is_empty() {
-                return Err(format!("{origin}: the trace holds no trial"));
+            if let Some(seed) = arguments.seed.filter(|seed| *seed != trace.seed) {
+                return Err(format!(
+                    "{origin} was recorded with seed {}; --seed {seed} would draw another run's layout under its \
+                     path: leave --seed out to draw the layout it was recorded in",
+                    trace.seed
+                ));
             }
-            Some(trace)
+            Some((origin, trace))
         }
         None => None,
     };
+    // A trace is drawn on the layout of its own run, and only if that is the layout it records.
+    let seed = trace.as_ref().map_or(arguments.seed.unwrap_or(1), |(_, trace)| trace.seed);
+    let world = world.for_run(seed);
+    if let Some((origin, trace)) = &trace {
+        trace.check_world(origin, &world)?;
+    }
+    let trace = trace.map(|(_, trace)| trace);
     let svg = match &trace {
         Some(trace) => {
             let number = arguments.trial.unwrap_or(trace.trials.len());

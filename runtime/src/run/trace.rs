@@ -76,6 +76,10 @@ pub enum WiringSketch {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RuleSketch {
+    /// The rule's number in the plan (`compile --emit text` and dot): file order, from 0.
+    /// Missing in traces written before it was recorded, which number rules as listed.
+    #[serde(default)]
+    pub number: Option<usize>,
     pub from: Option<usize>,
     pub to: usize,
     /// `expired`, or the rule's condition as written, with its `let` names.
@@ -319,12 +323,29 @@ impl Trace {
         Ok(())
     }
 
-    /// Whether this trace was recorded in `world` (same name and arena); the message names both.
+    /// Whether this trace was recorded in `world` (same name, arena and obstacles: a world whose
+    /// layout is drawn per run must be given for the trace's seed); the message names both.
     pub fn check_world(&self, origin: &str, world: &crate::sim::world::World) -> Result<(), String> {
         if self.world != world.name || self.arena_in != [world.width, world.height] {
             return Err(format!(
                 "{origin} was recorded in world `{}` ({} x {} in), not in `{}` ({} x {} in); draw it on its own world",
                 self.world, self.arena_in[0], self.arena_in[1], world.name, world.width, world.height
+            ));
+        }
+        let obstacles: Vec<[f32; 4]> = world
+            .obstacles()
+            .iter()
+            .map(|obstacle| [obstacle.mins.x, obstacle.mins.y, obstacle.maxs.x, obstacle.maxs.y])
+            .collect();
+        if obstacles != self.obstacles {
+            return Err(format!(
+                "{origin} records {} obstacles that are not those of `{}` for seed {} ({} there): the world file \
+                 changed since the run, or the trace is of another file of that name; draw it on the world it was \
+                 recorded in",
+                self.obstacles.len(),
+                world.name,
+                self.seed,
+                obstacles.len()
             ));
         }
         Ok(())
@@ -341,6 +362,7 @@ impl WiringSketch {
                     .described_rules()
                     .into_iter()
                     .map(|(from, transition, to)| RuleSketch {
+                        number: Some(transition.order),
                         from,
                         to,
                         label: written_label(&transition),
