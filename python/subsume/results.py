@@ -155,7 +155,7 @@ def ab(
     arguments: Sequence[str] = (),
 ) -> Comparison:
     """Compares architectures with paired seeds, as ``subsume ab`` does (it prints the same
-    table); ``arguments`` passes any other flag of the command (``["--holm", "--iqm"]``)."""
+    table); ``arguments`` passes any other flag of the command (``["--no-correction", "--iqm"]``)."""
     if len(architectures) < 2:
         raise ValueError("ab compares two or more architectures")
     for architecture in architectures:

@@ -63,8 +63,12 @@ pub struct AbArguments {
     /// The least paired seeds for a verdict; fewer give "too few seeds".
     #[arg(long, default_value_t = DEFAULT_MIN_PAIRS)]
     pub min_seeds: usize,
-    /// Correct the verdicts of each world's comparisons for multiplicity (Holm).
+    /// Report verdicts without a correction for multiplicity. By default each world's
+    /// comparisons are one family under Holm's step-down correction of their sign-flip tests.
     #[arg(long)]
+    pub no_correction: bool,
+    /// Holm's correction, which is the default now (kept so that older command lines run).
+    #[arg(long, hide = true, conflicts_with = "no_correction")]
     pub holm: bool,
     /// Also give each arm's interquartile mean with a bootstrap interval (rliable's IQM).
     #[arg(long)]
@@ -322,7 +326,7 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
     // No output directory: measures beyond a block wait in the system's temporary directory.
     let mut runs = CollectedRuns::new(&studies, &std::env::temp_dir());
     run_jobs(&studies, &jobs, &execution, &AtomicBool::new(false), &mut runs)?;
-    let summaries = summarise_all(&studies, arguments.seeds, &runs, arguments.holm, arguments.jobs)?;
+    let summaries = summarise_all(&studies, arguments.seeds, &runs, !arguments.no_correction, arguments.jobs)?;
     let mut shown = String::new();
     for arm in &arms {
         let _ = writeln!(shown, "{} = {}{}", arm.id, arm.architecture, overrides_note(&arm.overrides));
@@ -344,7 +348,7 @@ pub fn run(arguments: &AbArguments) -> Result<ExitCode, String> {
             "tool_version": env!("CARGO_PKG_VERSION"),
             "seeds": (1..=arguments.seeds as u64).collect::<Vec<_>>(),
             "min_seeds": arguments.min_seeds,
-            "holm": arguments.holm,
+            "holm": !arguments.no_correction,
             "default_relative_margin": DEFAULT_RELATIVE_MARGIN,
             "arms": arms,
             "worlds": worlds,
@@ -655,11 +659,7 @@ fn print_world(out: &mut String, world: &WorldRecord, summary: &StudySummary, ar
          Equivalent: the 90% interval of A - B lies within +-{}% of B's mean (two one-sided tests). No verdict \
          below {} paired seeds.",
         summary.comparisons.len(),
-        if arguments.holm {
-            "Holm-corrected sign-flip tests confirm every firm verdict"
-        } else {
-            "no multiplicity correction (--holm)"
-        },
+        crate::study::write::correction_words(summary),
         DEFAULT_RELATIVE_MARGIN * 100.0,
         arguments.min_seeds
     );

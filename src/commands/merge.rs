@@ -28,9 +28,12 @@ pub struct MergeArguments {
     pub force: bool,
     #[command(flatten)]
     pub report: crate::commands::studies::ReportOptions,
-    /// Treat each study's comparisons as one family under Holm's correction (as the shards'
-    /// command line said).
+    /// Report verdicts without a correction for multiplicity (as the shards' command line
+    /// said: by default each study's comparisons are one family under Holm's correction).
     #[arg(long)]
+    pub no_correction: bool,
+    /// Holm's correction, which is the default now (kept so that older command lines run).
+    #[arg(long, hide = true, conflicts_with = "no_correction")]
     pub holm: bool,
     /// Without --study: the readings the reproduce shards ran, as `reproduce --readings` takes them.
     #[arg(long, default_value = "all")]
@@ -70,7 +73,7 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
                 != (record.of, record.seeds, record.holm, &record.studies)
             {
                 return Err(format!(
-                    "{}: shard {}/{} is of another run than shard {}/{} (shards, seeds, studies or --holm differ)",
+                    "{}: shard {}/{} is of another run than shard {}/{} (shards, seeds, studies or --no-correction differ)",
                     part.display(),
                     record.shard,
                     record.of,
@@ -116,8 +119,11 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
     }
     let seeds = records.first().map_or(0, |record| record.seeds);
     arguments.report.replay_seeds.check_within(seeds, "--replay-seeds")?;
-    if records.first().is_some_and(|record| record.holm != arguments.holm) {
-        return Err("the shards were run with a different --holm than this merge; give the same".into());
+    if records.first().is_some_and(|record| record.holm == arguments.no_correction) {
+        return Err(
+            "the shards were run with a different correction than this merge (--no-correction on one side); give the same"
+                .into(),
+        );
     }
     // The output folder is taken as `study` and `reproduce` take theirs: a merge and a run
     // writing one folder at once would interleave their files.
@@ -131,7 +137,7 @@ pub fn run(arguments: &MergeArguments) -> Result<ExitCode, String> {
     {
         return Err(format!("{} already holds results; pass --force to replace them", arguments.out.display()));
     }
-    let summaries = summarise_all(&studies, seeds, &runs, arguments.holm, None)?;
+    let summaries = summarise_all(&studies, seeds, &runs, !arguments.no_correction, None)?;
     let table = readings.filter(|readings| readings.len() > 1).map(|readings| robustness(&readings, &summaries));
     let (studies, summaries): (Vec<_>, Vec<_>) =
         studies.into_iter().zip(summaries).filter(|(study, _)| study.reading.is_default()).unzip();

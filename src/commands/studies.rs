@@ -49,8 +49,12 @@ pub struct StudyOptions {
     pub shard: Option<(usize, usize)>,
     #[command(flatten)]
     pub report: ReportOptions,
-    /// Treat each study's comparisons as one family under Holm's correction.
+    /// Report verdicts without a correction for multiplicity. By default each study's
+    /// comparisons are one family under Holm's step-down correction of their sign-flip tests.
     #[arg(long)]
+    pub no_correction: bool,
+    /// Holm's correction, which is the default now (kept so that older command lines run).
+    #[arg(long, hide = true, conflicts_with = "no_correction")]
     pub holm: bool,
     /// Ctrl-C stops the study and keeps its finished seeds. A program that embeds subsume (the
     /// Python package) keeps its own Ctrl-C handling instead: one handler is all a process has.
@@ -248,7 +252,7 @@ pub fn run_studies(
             shard: k,
             of: n,
             seeds: options.seeds,
-            holm: options.holm,
+            holm: !options.no_correction,
             studies: studies.iter().map(|study| (study.name.clone(), study.fingerprint.clone())).collect(),
         };
         let text = serde_json::to_string_pretty(&record).map_err(|error| error.to_string())? + "\n";
@@ -260,7 +264,7 @@ pub fn run_studies(
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let summaries = summarise_all(&studies, options.seeds, &done, options.holm, options.jobs)?;
+    let summaries = summarise_all(&studies, options.seeds, &done, !options.no_correction, options.jobs)?;
     let table = readings.filter(|readings| readings.len() > 1).map(|readings| robustness(readings, &summaries));
     // The report is the default reading's; the other readings appear in the robustness table.
     let (studies, summaries): (Vec<Study>, Vec<StudySummary>) =

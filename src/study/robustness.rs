@@ -350,6 +350,7 @@ mod tests {
             figures,
             comparisons: Vec::new(),
             notes: Vec::new(),
+            correction: None,
         }
     }
 

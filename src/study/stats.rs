@@ -375,6 +375,15 @@ pub fn sign_flip_p_value(differences: &[f64]) -> f64 {
     (extreme + 1) as f64 / (RANDOM_FLIPS + 1) as f64
 }
 
+/// The least pairs at which a family of `family` sign-flip tests can confirm anything under
+/// Holm: its smallest p-value must be below `0.05 / family` at Holm's first step. Up to 16 pairs
+/// the exact test's smallest p is `2 / 2^n`; past them the random flips' is `1 / 20,001`, which
+/// passes for any family under 1,000.
+pub fn seeds_holm_needs(family: usize) -> usize {
+    let threshold = 0.05 / family.max(1) as f64;
+    (1..=EXACT_FLIPS_UP_TO).find(|n| 2.0 / f64::from(1u32 << n) < threshold).unwrap_or(EXACT_FLIPS_UP_TO + 1)
+}
+
 /// Holm's step-down correction: adjusted p-values in the input order.
 pub fn holm(p_values: &[f64]) -> Vec<f64> {
     let m = p_values.len();
@@ -723,6 +732,16 @@ mod tests {
         let few = Judgement { direction: Direction::HigherIsBetter, margin: None, min_pairs: 10 };
         assert_eq!(compare(&a, &b, few).verdict, Verdict::TooFewSeeds);
         assert_eq!(compare(&[2.0, 2.0, 2.0], &[2.0, 2.0, 2.0], judged(Direction::Neither)).verdict, Verdict::Constant);
+    }
+
+    /// Holm's first step needs the smallest p-value below 0.05 / m; the exact sign-flip test's
+    /// smallest at n pairs is 2 / 2^n.
+    #[test]
+    fn the_seeds_a_family_needs_follow_the_exact_tests_smallest_p() {
+        assert_eq!(seeds_holm_needs(1), 6, "2/32 = 0.0625 > 0.05, 2/64 passes");
+        assert_eq!(seeds_holm_needs(14), 10, "0.05/14 = 0.0036: 2/512 fails, 2/1024 passes");
+        assert_eq!(seeds_holm_needs(34), 11);
+        assert_eq!(seeds_holm_needs(5000), 17, "past 16 pairs the random flips' 1/20,001");
     }
 
     /// The probabilities of improvement say how often A is better, as the verdict beside them

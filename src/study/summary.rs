@@ -5,7 +5,8 @@ use crate::study::collect::{CollectedRuns, StudyRuns};
 use crate::study::execute::worker_pool;
 use crate::study::file::{comparison_direction, Comparison, Figure, Note, Study};
 use crate::study::stats::{
-    bounded_estimates, compare, estimate, estimate_in, prediction_interval, Estimate, Judgement, Paired,
+    bounded_estimates, compare, estimate, estimate_in, prediction_interval, seeds_holm_needs, Estimate, Judgement,
+    Paired, Verdict,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -28,6 +29,19 @@ pub struct StudySummary {
     /// Why some figures or claims cannot be reproduced as published.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<Note>,
+    /// The multiplicity correction its verdicts were judged under; `None` when uncorrected.
+    pub correction: Option<FamilyCorrection>,
+}
+
+/// Holm's correction over one family of comparisons: the study's counted claims (or a world's
+/// measures in `ab`) whose arms are not constant and have enough seeds for a verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FamilyCorrection {
+    /// How many comparisons the family holds.
+    pub family: usize,
+    /// The least paired seeds at which the family's smallest possible sign-flip p-value passes
+    /// Holm's first threshold (`0.05 / family`); below it no verdict can be firm.
+    pub seeds_needed: usize,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -253,10 +267,18 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
             })
         })
         .collect::<Result<_, String>>()?;
-    if holm {
-        let mut family: Vec<&mut Paired> = comparisons.iter_mut().map(|result| &mut result.paired).collect();
+    // The family: the claims that are counted and can get a verdict at all (a constant measure
+    // or one with too few seeds says nothing, and only widens the correction).
+    let correction = holm.then(|| {
+        let mut family: Vec<&mut Paired> = comparisons
+            .iter_mut()
+            .filter(|result| result.comparison.unreproducible.is_none())
+            .map(|result| &mut result.paired)
+            .filter(|paired| !matches!(paired.verdict, Verdict::Constant | Verdict::TooFewSeeds))
+            .collect();
         Paired::correct_family(&mut family);
-    }
+        FamilyCorrection { family: family.len(), seeds_needed: seeds_holm_needs(family.len()) }
+    });
     for result in &mut comparisons {
         result.holds = result.comparison.expect.holds(result.paired.verdict);
     }
@@ -272,6 +294,7 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
         figures,
         comparisons,
         notes: study.notes.clone(),
+        correction,
     })
 }
 

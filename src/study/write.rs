@@ -174,7 +174,6 @@ pub fn study_markdown(summary: &StudySummary) -> String {
             let countable =
                 summary.comparisons.iter().filter(|comparison| comparison.comparison.unreproducible.is_none());
             let held = countable.clone().filter(|comparison| comparison.holds).count();
-            let corrected = summary.comparisons.iter().any(|comparison| comparison.paired.p_value_holm.is_some());
             let unreproducible = summary.comparisons.len() - countable.count();
             let _ = writeln!(
                 out,
@@ -186,11 +185,7 @@ pub fn study_markdown(summary: &StudySummary) -> String {
                 } else {
                     String::new()
                 },
-                if corrected {
-                    "firm verdicts confirmed by Holm-corrected sign-flip tests"
-                } else {
-                    "no multiplicity correction; --holm applies Holm's"
-                }
+                correction_words(summary)
             );
         }
         if !summary.notes.is_empty() {
@@ -202,6 +197,33 @@ pub fn study_markdown(summary: &StudySummary) -> String {
         let _ = writeln!(out);
     }
     out
+}
+
+/// How a summary's verdicts were corrected for multiplicity, in words, with what a family too
+/// large for its seeds cannot give.
+pub fn correction_words(summary: &StudySummary) -> String {
+    match summary.correction {
+        None => "no multiplicity correction (--no-correction)".to_string(),
+        Some(correction) => {
+            let mut words = format!(
+                "firm verdicts confirmed by Holm-corrected sign-flip tests over the {} comparisons that can get a \
+                 verdict (--no-correction reports them uncorrected)",
+                correction.family
+            );
+            if summary.seeds < correction.seeds_needed {
+                words.push_str(&format!(
+                    "; at {} seeds no verdict of a family of {} can be firm (the smallest sign-flip p-value, 2 / 2^{}, \
+                     is above 0.05 / {}): give at least {} seeds",
+                    summary.seeds,
+                    correction.family,
+                    summary.seeds,
+                    correction.family,
+                    correction.seeds_needed
+                ));
+            }
+            words
+        }
+    }
 }
 
 /// The id of the element of `report.html` that lists a comparison's paired runs.
@@ -382,6 +404,7 @@ fn study_json(summary: &StudySummary) -> serde_json::Result<Json<'_>> {
         figures: summary.figures.clone(),
         comparisons: Vec::new(),
         notes: summary.notes.clone(),
+        correction: summary.correction,
     };
     let mut comparisons =
         Some(summary.comparisons.iter().map(comparison_json).collect::<serde_json::Result<Vec<_>>>()?);
@@ -440,7 +463,20 @@ mod tests {
             figures: Vec::new(),
             comparisons: vec![comparison.clone(), comparison],
             notes: Vec::new(),
+            correction: None,
         }
+    }
+
+    /// A family too large for its seeds says so, with the seeds it would need.
+    #[test]
+    fn a_family_too_large_for_its_seeds_is_said_with_the_seeds_it_needs() {
+        let mut study = summary("s", &[1.0; 10], &[2.0; 10]);
+        assert!(correction_words(&study).contains("no multiplicity correction"));
+        study.correction = Some(crate::study::summary::FamilyCorrection { family: 34, seeds_needed: 11 });
+        let words = correction_words(&study);
+        assert!(words.contains("over the 34 comparisons") && words.contains("give at least 11 seeds"), "{words}");
+        study.seeds = 11;
+        assert!(!correction_words(&study).contains("give at least"));
     }
 
     /// The file streamed is the bytes of the whole document made into one `Value` and written,
