@@ -13,13 +13,18 @@ pub fn run_tables(report: &RunReport) -> String {
     let protocol = &report.protocol;
     let _ = writeln!(
         out,
-        "{} on {}: {} trials x {} moves, seed {}{}",
+        "{} on {}: {} trials x {} moves, seed {}{}{}",
         report.architecture,
         report.world,
         protocol.trials,
         protocol.steps,
         protocol.seed,
-        if report.tables_loaded { ", tables reloaded before every trial" } else { "" }
+        if report.tables_loaded { ", tables reloaded before every trial" } else { "" },
+        if report.overrides.is_empty() {
+            String::new()
+        } else {
+            format!(", with --set {}", report.overrides.join(" --set "))
+        }
     );
     let names = &report.behavior_order;
     let width = names.iter().map(String::len).max().unwrap_or(8).max(9);

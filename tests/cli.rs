@@ -249,7 +249,11 @@ fn dense_and_sparse_tables_give_the_same_run() {
             path_str(&path),
         ]);
         assert!(output.status.success(), "{}", text(&output));
-        std::fs::read_to_string(path).unwrap()
+        // Everything but the override that made the difference.
+        let mut report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        assert_eq!(report["overrides"], serde_json::json!([setting]));
+        report.as_object_mut().unwrap().remove("overrides");
+        report
     };
     assert!(run("dense") == run("sparse"), "dense and sparse tables must learn the same values");
 }
@@ -447,4 +451,54 @@ architecture messy {
     let output = piped.wait_with_output().unwrap();
     assert!(output.status.success());
     assert_eq!(String::from_utf8(output.stdout).unwrap(), expected);
+}
+
+/// A run made with `--set` says so in its JSON and on its first line, and `run` names the files
+/// it wrote; a study's first screen is its headline, the whole report with `--print`.
+#[test]
+fn a_run_records_its_overrides_and_says_what_it_wrote() {
+    let directory = scratch("run-overrides", true);
+    let json = directory.join("r.json");
+    let output = subsume(&[
+        "run",
+        "obelix3",
+        "--world",
+        "original",
+        "--trials",
+        "1",
+        "--steps",
+        "20",
+        "--set",
+        "learner.beta=0.3",
+        "--json",
+        path_str(&json),
+    ]);
+    assert!(output.status.success(), "{}", text(&output));
+    let shown = text(&output);
+    assert!(shown.contains(&format!("wrote {}", json.display())), "{shown}");
+    assert!(shown.contains("seed 1, with --set learner.beta=0.3"), "{shown}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(report["overrides"], serde_json::json!(["learner.beta=0.3"]));
+
+    let study = std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
+        .unwrap()
+        .replace("../../", &format!("{}/", workspace().display()));
+    let study_path = directory.join("small.toml");
+    std::fs::write(&study_path, study).unwrap();
+    let run = |out: &str, extra: &[&str]| {
+        let mut arguments = vec!["study", path_str(&study_path), "--seeds", "2", "--quiet", "--out"];
+        let out = directory.join(out);
+        let out = path_str(&out).to_string();
+        arguments.push(&out);
+        arguments.extend_from_slice(extra);
+        subsume(&arguments)
+    };
+    let output = run("headline", &[]);
+    let stdout = String::from_utf8_lossy(&output.stdout).to_string();
+    assert!(stdout.starts_with("small: 0 of 1 published comparisons hold"), "{stdout}");
+    assert!(stdout.lines().count() <= 3, "{stdout}");
+    let report = std::fs::read_to_string(directory.join("headline/report.md")).unwrap();
+    assert!(report.starts_with("# small: small test study\n\n- small: "), "{report}");
+    let output = run("printed", &["--print"]);
+    assert!(String::from_utf8_lossy(&output.stdout).contains("Published comparisons"));
 }

@@ -15,11 +15,23 @@ fn reproduce_writes_the_report_and_the_same_numbers_whatever_the_thread_count() 
     let (one, two) = (scratch("jobs1", false), scratch("jobs2", false));
     let output = subsume(&["reproduce", "--seeds", "2", "--jobs", "1", "--quiet", "--out", path_str(&one)]);
     assert!(output.status.success(), "{}", text(&output));
-    let shown = text(&output);
+    // The first screen is the headline and where the report is; the report is in its files.
+    let shown = String::from_utf8_lossy(&output.stdout).to_string();
+    assert!(shown.lines().count() < 10, "{shown}");
+    for line in ["mc91: ", "m97: ", "published comparisons hold", "under every reading", "report.html"] {
+        assert!(shown.contains(line), "the headline lacks `{line}`: {shown}");
+    }
+    let report = std::fs::read_to_string(one.join("report.md")).unwrap();
+    let opening = &report[..report.find("How to read").unwrap()];
+    assert!(opening.starts_with("# subsume reproduction report\n\n- "), "{opening}");
+    assert!(
+        opening.contains("- mc91: ") && opening.contains("- m97: ") && opening.contains("under every reading"),
+        "{opening}"
+    );
     for table in
         ["[MC91] Table 2", "[M97] Table 1", "[M97] Table 3", "[M97] Table 4", "[M97] Table 5", "Published comparisons"]
     {
-        assert!(shown.contains(table), "the report lacks {table}");
+        assert!(report.contains(table), "the report lacks {table}");
     }
     for file in [
         "report.md",

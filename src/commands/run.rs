@@ -132,6 +132,10 @@ pub fn run(arguments: &RunArguments) -> Result<ExitCode, String> {
             }
         ));
     }
+    if !outputs.is_empty() {
+        let written: Vec<String> = outputs.iter().map(|(path, _)| path.display().to_string()).collect();
+        crate::say!("wrote {}", written.join(", "));
+    }
     // Printed after every file is written, so that a closed pipe loses nothing.
     print_stdout(&run_tables(&output.report))?;
     Ok(ExitCode::SUCCESS)

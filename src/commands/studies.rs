@@ -13,7 +13,9 @@ use crate::study::plots::{bar_chart, learning_curves, Bar, CurveSeries, LineStyl
 use crate::study::readings::Reading;
 use crate::study::robustness::{robustness, Robustness};
 use crate::study::summary::{summarise_all, StudySummary};
-use crate::study::write::{csv, markdown_preamble, study_markdown, write_comparisons_csv, write_json};
+use crate::study::write::{
+    csv, headline, markdown_preamble, report_title, study_markdown, write_comparisons_csv, write_json,
+};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -75,6 +77,9 @@ pub struct ReportOptions {
     /// trajectory of: `1`, `1,2,5`, or `none`. Each replay of 10,000 moves adds about 0.35 MB.
     #[arg(long, default_value = "1", value_parser = parse_seed_list)]
     pub replay_seeds: SeedList,
+    /// Print the whole report (report.md) instead of its headline and where the files are.
+    #[arg(long)]
+    pub print: bool,
 }
 
 /// A resolution from 24 to 1200 pixels per inch.
@@ -351,7 +356,9 @@ pub fn write_report(
     options: &ReportOptions,
     robustness: Option<&Robustness>,
 ) -> Result<(), String> {
-    let mut report = markdown_preamble("");
+    let title = report_title(summaries);
+    let headline = headline(summaries, robustness);
+    let mut report = markdown_preamble(&title, &headline);
     let tail = robustness.map_or(String::new(), Robustness::markdown);
     let pictures = out.join("pictures");
     let mut sections = Vec::new();
@@ -441,7 +448,11 @@ pub fn write_report(
         if !figures.is_empty() {
             markdown.push_str("### Figures\n\n");
             for (name, figure) in &figures {
-                markdown.push_str(&format!("- [{}](pictures/{name}.svg): {}\n", figure.title, figure.caption));
+                markdown.push_str(&format!(
+                    "- [{}](pictures/{name}.svg): {}\n",
+                    crate::markdown::text(&figure.title),
+                    crate::markdown::text(&figure.caption)
+                ));
             }
             markdown.push('\n');
         }
@@ -464,14 +475,24 @@ pub fn write_report(
     write_file(&out.join("report.md"), report.as_bytes(), true)?;
     // One large output at a time: each is written, and dropped, before the next is made.
     let every_seed_in = "every seed is in <code>comparisons.csv</code> and <code>results.json</code> beside this page";
-    let page = report_page("subsume reproduction report", &markdown_preamble(""), &sections, &tail, every_seed_in);
+    let page = report_page(&title, &markdown_preamble(&title, &headline), &sections, &tail, every_seed_in);
     write_file(&out.join("report.html"), page.as_bytes(), true)?;
     drop((page, sections));
     write_file_with(&out.join("results.json"), true, |file| write_json(summaries, robustness, file))?;
     write_file(&out.join("results.csv"), csv(summaries).as_bytes(), true)?;
     write_file_with(&out.join("comparisons.csv"), true, |file| write_comparisons_csv(summaries, file))?;
-    // Printed after every file is written, so that a closed pipe loses nothing.
-    print_stdout(&report)
+    // Printed after every file is written, so that a closed pipe loses nothing: the headline
+    // and where everything is (the whole report with --print).
+    if options.print {
+        return print_stdout(&report);
+    }
+    let mut shown = headline.join("\n");
+    shown.push_str(&format!(
+        "\nreport: {} (and report.md); data: results.json, results.csv, comparisons.csv in {}\n",
+        out.join("report.html").display(),
+        out.display()
+    ));
+    print_stdout(&shown)
 }
 
 /// What a learning curve's band is.

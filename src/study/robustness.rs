@@ -201,6 +201,19 @@ impl Robustness {
         self.rows.iter().filter(|row| !row.unreproducible)
     }
 
+    /// How many counted claims hold under every reading, and under every plausible one, of
+    /// how many are counted.
+    pub fn survival(&self) -> (usize, usize, usize) {
+        let plausible: Vec<usize> = (0..self.readings.len()).filter(|index| !self.fits[*index].refuted).collect();
+        let every = |readings: &[usize]| {
+            self.counted_rows()
+                .filter(|row| readings.iter().all(|index| row.outcomes[*index].1 == Some(Outcome::Holds)))
+                .count()
+        };
+        let all: Vec<usize> = (0..self.readings.len()).collect();
+        (every(&all), every(&plausible), self.counted_rows().count())
+    }
+
     pub fn markdown(&self) -> String {
         let mut out = String::new();
         let _ = writeln!(out, "\n## Which published conclusions survive every reading\n");

@@ -35,10 +35,55 @@ pub fn format_estimate(estimate: &Estimate) -> String {
     )
 }
 
-/// The report's title and how to read it.
-pub fn markdown_preamble(wall_note: &str) -> String {
+/// The title of a report of `summaries`: the reproduction's, or a user's study's own.
+pub fn report_title(summaries: &[StudySummary]) -> String {
+    match summaries {
+        [one] if one.name != "m97" && one.name != "mc91" => format!("{}: {}", one.name, one.title),
+        _ => "subsume reproduction report".to_string(),
+    }
+}
+
+/// The report's first lines: for each study, how many published comparisons hold (or what
+/// it ran, without any), and how many survive every reading.
+pub fn headline(summaries: &[StudySummary], robustness: Option<&Robustness>) -> Vec<String> {
+    let mut lines = Vec::new();
+    for summary in summaries {
+        let countable: Vec<_> =
+            summary.comparisons.iter().filter(|comparison| comparison.comparison.unreproducible.is_none()).collect();
+        if countable.is_empty() {
+            lines.push(format!(
+                "{}: {} experiments, {} seeds each",
+                summary.name,
+                summary.experiment_order.len(),
+                summary.seeds
+            ));
+        } else {
+            let held = countable.iter().filter(|comparison| comparison.holds).count();
+            lines.push(format!(
+                "{}: {held} of {} published comparisons hold{}",
+                summary.name,
+                countable.len(),
+                if summary.correction.is_some() { " (Holm-corrected)" } else { " (uncorrected)" }
+            ));
+        }
+    }
+    if let Some(robustness) = robustness {
+        let (every, plausible, counted) = robustness.survival();
+        lines.push(format!("{every} of {counted} hold under every reading, {plausible} under every plausible one"));
+    }
+    lines
+}
+
+/// The report's title, its headline, and how to read it.
+pub fn markdown_preamble(title: &str, headline: &[String]) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "# subsume reproduction report\n");
+    let _ = writeln!(out, "# {}\n", markdown::text(title));
+    for line in headline {
+        let _ = writeln!(out, "- {}", markdown::text(line));
+    }
+    if !headline.is_empty() {
+        let _ = writeln!(out);
+    }
     let _ = writeln!(
         out,
         "How to read the tables. Ours: the mean over seeds with its 95% confidence interval (Student t for \
@@ -51,7 +96,7 @@ pub fn markdown_preamble(wall_note: &str) -> String {
          knows the measure's direction: better or worse when the 95% interval excludes zero, equivalent \
          when the 90% interval lies within the margin (two one-sided tests; a tenth of B's mean unless the \
          claim states one), inconclusive otherwise, and no verdict below the study's least number of seeds. \
-         A claim holds only on its own verdict: \"does not help\" only on equivalence.{wall_note}\n"
+         A claim holds only on its own verdict: \"does not help\" only on equivalence.\n"
     );
     out
 }

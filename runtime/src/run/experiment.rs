@@ -131,6 +131,8 @@ pub struct Experiment {
     trials: u32,
     steps: u32,
     tables: Option<Arc<TablesFile>>,
+    /// The overrides it was set up with, which every run's report records.
+    overrides: Vec<String>,
     /// Overrides that drew only warnings: the experiment runs, and the caller shows them.
     warnings: Vec<SetupProblem>,
 }
@@ -324,10 +326,16 @@ impl Experiment {
                 trials: setup.trials,
                 steps: setup.steps,
                 tables,
+                overrides: setup.overrides.to_vec(),
                 warnings,
             }),
             _ => Err(problems),
         }
+    }
+
+    /// The `KEY=VALUE` overrides it was set up with, in order.
+    pub(crate) fn overrides(&self) -> &[String] {
+        &self.overrides
     }
 
     /// Runs the experiment with one seed.

@@ -27,6 +27,9 @@ pub struct RunReport {
     pub world: String,
     pub robot: String,
     pub protocol: Protocol,
+    /// The `KEY=VALUE` overrides the run was made with, in order (none: the files as written).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub overrides: Vec<String>,
     pub tables_loaded: bool,
     pub measures: RobotMeasures,
     pub behaviors: BTreeMap<String, BehaviorMeasures>,

@@ -148,6 +148,7 @@ pub(crate) fn run_trials(
         world: world.name.clone(),
         robot: plan.robot.clone(),
         protocol,
+        overrides: experiment.overrides().to_vec(),
         tables_loaded: tables.is_some(),
         measures: robot_measures(
             &robot,
