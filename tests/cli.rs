@@ -480,9 +480,11 @@ fn a_run_records_its_overrides_and_says_what_it_wrote() {
     let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(report["overrides"], serde_json::json!(["learner.beta=0.3"]));
 
+    // A user's own hypothesis needs no published source.
     let study = std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
         .unwrap()
-        .replace("../../", &format!("{}/", workspace().display()));
+        .replace("../../", &format!("{}/", workspace().display()))
+        .replace("source = \"test\"\n", "");
     let study_path = directory.join("small.toml");
     std::fs::write(&study_path, study).unwrap();
     let run = |out: &str, extra: &[&str]| {
@@ -499,6 +501,7 @@ fn a_run_records_its_overrides_and_says_what_it_wrote() {
     assert!(stdout.lines().count() <= 3, "{stdout}");
     let report = std::fs::read_to_string(directory.join("headline/report.md")).unwrap();
     assert!(report.starts_with("# small: small test study\n\n- small: "), "{report}");
+    assert!(report.contains("| six travels further | `measures.distance_ft` |"), "{report}");
     let output = run("printed", &["--print"]);
     assert!(String::from_utf8_lossy(&output.stdout).contains("Published comparisons"));
 }

@@ -132,10 +132,9 @@ pub fn report_page(title: &str, preamble: &str, sections: &[StudySection], tail:
                 let comparison = &result.comparison;
                 let _ = writeln!(
                     body,
-                    "<details id=\"{}\"><summary>{} ({}): <code>{}</code> of <code>{}</code> against <code>{}</code>, {} paired seeds</summary>",
+                    "<details id=\"{}\"><summary>{}: <code>{}</code> of <code>{}</code> against <code>{}</code>, {} paired seeds</summary>",
                     comparison_anchor(&summary.name, index),
-                    escape(&comparison.claim),
-                    escape(&comparison.source),
+                    escape(&crate::study::file::cited(&comparison.claim, &comparison.source)),
                     escape(&comparison.measure),
                     escape(&comparison.a),
                     escape(&comparison.b),

@@ -94,6 +94,8 @@ fn yes() -> bool {
 #[serde(deny_unknown_fields)]
 struct ComparisonFile {
     claim: String,
+    /// Where the claim is published; a user's own hypothesis has none.
+    #[serde(default)]
     source: String,
     measure: Spanned<String>,
     /// Compare `measure` minus this measure, per seed, instead of `measure` itself.
@@ -292,6 +294,15 @@ pub struct Comparison {
     /// The study note on why the claim cannot be reproduced as published.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unreproducible: Option<String>,
+}
+
+/// A claim with its source in brackets, or alone when it has none (a user's own hypothesis).
+pub fn cited(claim: &str, source: &str) -> String {
+    if source.trim().is_empty() {
+        claim.to_string()
+    } else {
+        format!("{claim} ({source})")
+    }
 }
 
 impl Comparison {

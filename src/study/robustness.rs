@@ -244,10 +244,9 @@ impl Robustness {
         for row in &self.rows {
             let _ = write!(
                 out,
-                "| {} | {} ({}){} | {} |",
+                "| {} | {}{} | {} |",
                 markdown::text(&row.study),
-                markdown::text(&row.claim),
-                markdown::text(&row.source),
+                markdown::text(&crate::study::file::cited(&row.claim, &row.source)),
                 if row.unreproducible { ", unreproducible as published: not counted" } else { "" },
                 format_estimate(&row.default_difference)
             );

@@ -185,9 +185,11 @@ pub fn study_markdown(summary: &StudySummary) -> String {
                 let measure = comparison.comparison.compared_quantity();
                 let _ = writeln!(
                     out,
-                    "| {} ({}) | {} | {}: {} | {}: {} | {} | {:.2} | {:.2} | {} | {} | [{} seeds](report.html#{}) |",
-                    markdown::text(&comparison.comparison.claim),
-                    markdown::text(&comparison.comparison.source),
+                    "| {} | {} | {}: {} | {}: {} | {} | {:.2} | {:.2} | {} | {} | [{} seeds](report.html#{}) |",
+                    markdown::text(&crate::study::file::cited(
+                        &comparison.comparison.claim,
+                        &comparison.comparison.source
+                    )),
                     markdown::code_cell(&measure),
                     markdown::code_cell(&comparison.comparison.a),
                     format_estimate(&comparison.a_estimate),
