@@ -343,3 +343,37 @@ fn a_large_study_s_page_lists_the_first_thousand_seeds_and_its_data_files_every_
     let seeds = &document["studies"]["many_seeds"]["comparisons"][0]["seeds"];
     assert_eq!(seeds.as_array().map(Vec::len), Some(1003));
 }
+
+/// Seeds on which a behavior never took control have no per-behavior measure: the report says
+/// how many, and past a tenth of the seeds no verdict is given (the seeds left are a selected
+/// sample).
+#[test]
+fn seeds_without_a_value_are_counted_and_too_many_refuse_a_verdict() {
+    let directory = scratch("missing-values", true);
+    let study = std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
+        .unwrap()
+        .replace("../../", &format!("{}/", workspace().display()))
+        + "\n[[comparisons]]\nclaim = \"align earns more than the pusher\"\nmeasure = \"behaviors.align.average_reward\"\n\
+           b_measure = \"behaviors.pusher.average_reward\"\na = \"six\"\nb = \"three\"\nexpect = \"a_better\"\n";
+    let path = directory.join("missing.toml");
+    std::fs::write(&path, study).unwrap();
+    let out = directory.join("out");
+    let output = subsume(&["study", path_str(&path), "--seeds", "12", "--quiet", "--out", path_str(&out)]);
+    assert!(output.status.success(), "{}", text(&output));
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let comparison = results["studies"]["small"]["comparisons"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|comparison| comparison["claim"] == "align earns more than the pusher")
+        .unwrap()
+        .clone();
+    let missing = comparison["missing"][0].as_u64().unwrap();
+    let paired = comparison["seeds"].as_array().unwrap().len() as u64;
+    assert_eq!(missing + paired, 12, "every seed is paired or counted as missing: {comparison}");
+    assert!(missing > 1, "the test needs a behavior that misses control on some seeds: {comparison}");
+    assert_eq!(comparison["verdict"], "too_many_missing", "{comparison}");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains(&format!("no verdict: {missing} seeds have no value in A and 0 in B")), "{report}");
+}

@@ -168,6 +168,8 @@ struct ComparisonRecord<'a> {
     b_iqm: Option<Estimate>,
     #[serde(flatten)]
     paired: &'a Paired,
+    /// Of the seeds run, how many have no value in A and in B.
+    missing: [usize; 2],
     seeds: &'a [u64],
     a_values: &'a [f64],
     b_values: &'a [f64],
@@ -481,6 +483,7 @@ fn record<'a>(world: &'a str, result: &'a ComparisonResult, iqm: bool) -> Compar
         a_iqm: iqm.then(|| interquartile_estimate(&result.a_values)),
         b_iqm: iqm.then(|| interquartile_estimate(&result.b_values)),
         paired: &result.paired,
+        missing: result.missing,
         seeds: &result.seeds,
         a_values: &result.a_values,
         b_values: &result.b_values,
@@ -600,6 +603,10 @@ fn comparison_cells(result: &ComparisonResult, iqm: bool) -> Cells {
         (false, true, _) => " (B constant)",
         _ => "",
     };
+    let missing = match result.missing {
+        [0, 0] => String::new(),
+        [a, b] => format!(" ({a} and {b} seeds without a value)"),
+    };
     let iqm = if iqm {
         format!(
             "  IQM {} / {}",
@@ -615,7 +622,7 @@ fn comparison_cells(result: &ComparisonResult, iqm: bool) -> Cells {
         a: format_estimate(&result.a_estimate),
         b: format_estimate(&result.b_estimate),
         difference: format_estimate(&result.paired.difference),
-        verdict: format!("{}{note}{iqm}", result.paired.verdict.describe()),
+        verdict: format!("{}{note}{missing}{iqm}", result.paired.verdict.describe()),
     }
 }
 

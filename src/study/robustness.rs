@@ -28,7 +28,9 @@ impl Outcome {
     fn of(result: &ComparisonResult) -> Outcome {
         match (result.holds, result.paired.verdict) {
             (true, _) => Outcome::Holds,
-            (false, Verdict::Inconclusive | Verdict::TooFewSeeds | Verdict::Constant) => Outcome::Inconclusive,
+            (false, Verdict::Inconclusive | Verdict::TooFewSeeds | Verdict::Constant | Verdict::TooManyMissing) => {
+                Outcome::Inconclusive
+            }
             (false, Verdict::Equivalent) => Outcome::Equivalent,
             (false, _) => Outcome::Contradicted,
         }

@@ -414,6 +414,9 @@ pub enum Verdict {
     TooFewSeeds,
     /// Both arms gave one and the same value on every seed.
     Constant,
+    /// More than [`MAX_MISSING_SHARE`] of the seeds have no value in an arm (a behavior that
+    /// never took control has no average reward): the seeds left are a selected sample.
+    TooManyMissing,
 }
 
 impl Verdict {
@@ -427,9 +430,16 @@ impl Verdict {
             Verdict::Inconclusive => "inconclusive",
             Verdict::TooFewSeeds => "too few seeds",
             Verdict::Constant => "constant",
+            Verdict::TooManyMissing => "too many seeds without a value",
         }
     }
 }
+
+/// chosen: a verdict needs a value on at least nine seeds in ten in each arm. Seeds without one
+/// are those on which a behavior never took control, which is not chance: in the runs the
+/// issue was found on, the four seeds a learner lost of thirty were its worst. Past a tenth the
+/// paired seeds are a selected sample, and a verdict on them would speak for runs it left out.
+pub const MAX_MISSING_SHARE: f64 = 0.1;
 
 /// The least paired seeds for any verdict, unless a study or `ab` says otherwise.
 pub const DEFAULT_MIN_PAIRS: usize = 10;

@@ -6,7 +6,7 @@ use crate::study::execute::worker_pool;
 use crate::study::file::{comparison_direction, Comparison, Figure, Note, Study};
 use crate::study::stats::{
     bounded_estimates, compare, estimate, estimate_in, prediction_interval, seeds_holm_needs, Estimate, Judgement,
-    Paired, Verdict,
+    Paired, Verdict, MAX_MISSING_SHARE,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -80,6 +80,9 @@ pub struct ComparisonResult {
     #[serde(flatten)]
     pub paired: Paired,
     pub holds: bool,
+    /// Of the seeds run, how many have no value in A and in B (a behavior that never took
+    /// control has no per-behavior measure there); said in the report, never dropped in silence.
+    pub missing: [usize; 2],
     /// The paired seeds and each arm's value on them, for recomputing anything.
     pub seeds: Vec<u64>,
     pub a_values: Vec<f64>,
@@ -215,6 +218,7 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
             })
         })
         .collect::<Result<_, String>>()?;
+    let seeds_run = seeds;
     let mut comparisons: Vec<ComparisonResult> = study
         .comparisons
         .par_iter()
@@ -246,7 +250,15 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
             let direction = comparison_direction(&comparison.measure, comparison.relative_to.is_some());
             let range = if comparison.relative_to.is_some() { Range::Unbounded } else { range_of(&comparison.measure) };
             let judgement = Judgement { direction, margin: comparison.margin, min_pairs: study.min_seeds };
-            let result = compare(&xs, &ys, judgement);
+            let mut result = compare(&xs, &ys, judgement);
+            let missing = [seeds_run.saturating_sub(a.len()), seeds_run.saturating_sub(b.len())];
+            let most_missing = missing[0].max(missing[1]) as f64;
+            if seeds_run > 0
+                && most_missing > MAX_MISSING_SHARE * seeds_run as f64
+                && result.verdict != Verdict::Constant
+            {
+                result.verdict = Verdict::TooManyMissing;
+            }
             // An arm's own measure was estimated above from the same values by seed: taken from
             // there rather than bootstrapped again.
             let arm_estimate = |experiment: &str, arm_is_b: bool, values: &BTreeMap<u64, f64>| {
@@ -261,6 +273,7 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
                 b_estimate: arm_estimate(&comparison.b, true, &b),
                 holds: false,
                 paired: result,
+                missing,
                 seeds,
                 a_values: xs,
                 b_values: ys,
@@ -274,7 +287,9 @@ pub fn summarise(study: &Study, seeds: usize, collected: &CollectedRuns, holm: b
             .iter_mut()
             .filter(|result| result.comparison.unreproducible.is_none())
             .map(|result| &mut result.paired)
-            .filter(|paired| !matches!(paired.verdict, Verdict::Constant | Verdict::TooFewSeeds))
+            .filter(|paired| {
+                !matches!(paired.verdict, Verdict::Constant | Verdict::TooFewSeeds | Verdict::TooManyMissing)
+            })
             .collect();
         Paired::correct_family(&mut family);
         FamilyCorrection { family: family.len(), seeds_needed: seeds_holm_needs(family.len()) }
@@ -323,6 +338,7 @@ pub(crate) fn comparison_for_tests(expect: crate::study::file::Expectation, a: &
         b_estimate: estimate(b),
         holds: expect.holds(paired.verdict),
         paired,
+        missing: [0, 0],
         seeds: (1..=a.len() as u64).collect(),
         a_values: a.to_vec(),
         b_values: b.to_vec(),

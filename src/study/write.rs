@@ -284,6 +284,14 @@ fn describe_verdict(comparison: &ComparisonResult) -> String {
         Verdict::Equivalent | Verdict::Inconclusive if comparison.comparison.expect == Expectation::Equivalent => {
             format!("{} (margin +-{})", comparison.paired.verdict.describe(), format_number(comparison.paired.margin))
         }
+        Verdict::TooManyMissing => {
+            let [a, b] = comparison.missing;
+            format!("no verdict: {a} seeds have no value in A and {b} in B")
+        }
+        verdict if comparison.missing != [0, 0] => {
+            let [a, b] = comparison.missing;
+            format!("{} ({a} and {b} seeds without a value)", verdict.describe())
+        }
         verdict => verdict.describe().to_string(),
     }
 }
@@ -467,6 +475,7 @@ fn comparison_json(result: &ComparisonResult) -> serde_json::Result<Json<'_>> {
         b_estimate: result.b_estimate,
         paired: result.paired.clone(),
         holds: result.holds,
+        missing: result.missing,
         seeds: Vec::new(),
         a_values: Vec::new(),
         b_values: Vec::new(),
