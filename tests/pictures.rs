@@ -99,9 +99,15 @@ fn a_trajectory_has_a_legend_scale_bar_and_start_and_end_markers_and_refuses_ano
     assert!(svg.contains("obelix6 on original: trial 2 of 2, seed 1"));
     let by_time = directory.join("time.svg");
     let output =
-        subsume(&["render", "original", "--trace", path_str(&trace), "--colour-by", "time", "-o", path_str(&by_time)]);
+        subsume(&["render", "original", "--trace", path_str(&trace), "--color-by", "time", "-o", path_str(&by_time)]);
     assert!(output.status.success(), "{}", text(&output));
     assert!(std::fs::read_to_string(&by_time).unwrap().contains(">moves 1-"));
+    // The British spelling, as it was first written, still works.
+    let british = directory.join("time-british.svg");
+    let output =
+        subsume(&["render", "original", "--trace", path_str(&trace), "--colour-by", "time", "-o", path_str(&british)]);
+    assert!(output.status.success(), "{}", text(&output));
+    assert_eq!(std::fs::read(&british).unwrap(), std::fs::read(&by_time).unwrap());
     // A world without a trace says when the heading is drawn per trial instead of drawing one.
     let output = subsume(&["render", "original", "-o", path_str(&directory.join("w.svg"))]);
     assert!(output.status.success());

@@ -27,7 +27,8 @@ pub struct RenderArguments {
     #[arg(long)]
     pub seed: Option<u64>,
     /// How the path of a trace is coloured: by the behavior in control, or by time.
-    #[arg(long, value_enum, default_value_t = PathColour::Behavior)]
+    /// Spelled as the global `--color` is (`--colour-by` is kept as an alias).
+    #[arg(long = "color-by", visible_alias = "colour-by", value_enum, default_value_t = PathColour::Behavior)]
     pub colour_by: PathColour,
     /// The robot profile whose body and sonars are drawn.
     #[arg(long, default_value = "obelix")]
