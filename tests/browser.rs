@@ -9,7 +9,7 @@
 mod common;
 
 use base64::Engine;
-use common::{path_str, scratch, subsume, text, workspace};
+use common::{path_str, scratch, small_study, subsume, text, workspace};
 use serde_json::{json, Value};
 use std::io::{Read, Write};
 use std::net::TcpStream;
@@ -239,9 +239,7 @@ fn a_replay_plays_pauses_and_scrubs_and_shows_what_the_trace_recorded() {
 fn a_study_report_opens_from_disk_with_its_tables_figures_and_replays() {
     let directory = scratch("browser-report", true);
     let out = directory.join("out");
-    let study = std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
-        .unwrap()
-        .replace("../../", &format!("{}/", workspace().display()));
+    let study = small_study();
     let study_path = directory.join("small.toml");
     std::fs::write(&study_path, study).unwrap();
     let output = subsume(&["study", path_str(&study_path), "--seeds", "3", "--quiet", "--out", path_str(&out)]);

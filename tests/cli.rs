@@ -481,10 +481,7 @@ fn a_run_records_its_overrides_and_says_what_it_wrote() {
     assert_eq!(report["overrides"], serde_json::json!(["learner.beta=0.3"]));
 
     // A user's own hypothesis needs no published source.
-    let study = std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
-        .unwrap()
-        .replace("../../", &format!("{}/", workspace().display()))
-        .replace("source = \"test\"\n", "");
+    let study = small_study().replace("source = \"test\"\n", "");
     let study_path = directory.join("small.toml");
     std::fs::write(&study_path, study).unwrap();
     let run = |out: &str, extra: &[&str]| {

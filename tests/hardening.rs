@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{path_str, scratch, subsume, text, workspace};
+use common::{path_str, scratch, small_study, subsume, text, workspace};
 use std::process::{Command, Stdio};
 
 /// `subsume run ... --json r.json | true`: the pipe is closed long before the run ends, and
@@ -102,12 +102,6 @@ fn deep_and_exploding_architectures_are_refused_quickly() {
             None => assert!(output.status.code().is_some(), "{name} was killed: {shown}"),
         }
     }
-}
-
-fn small_study() -> String {
-    std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
-        .unwrap()
-        .replace("../../", &format!("{}/", workspace().display()))
 }
 
 /// The small test study written into a fresh scratch folder, and the `--out` it runs into.

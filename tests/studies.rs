@@ -104,9 +104,7 @@ fn shards_merge_into_the_unsharded_report_and_a_resumed_run_completes() {
 fn a_bad_study_is_rejected_before_any_run_with_file_and_line() {
     let directory = scratch("bad", false);
     std::fs::create_dir_all(&directory).unwrap();
-    let good = std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
-        .unwrap()
-        .replace("../../", &format!("{}/", workspace().display()));
+    let good = small_study();
     for (broken, expected) in [
         (good.replace("obelix3.arch", "obelix9.arch"), "obelix9.arch"),
         (
@@ -350,9 +348,7 @@ fn a_large_study_s_page_lists_the_first_thousand_seeds_and_its_data_files_every_
 #[test]
 fn seeds_without_a_value_are_counted_and_too_many_refuse_a_verdict() {
     let directory = scratch("missing-values", true);
-    let study = std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
-        .unwrap()
-        .replace("../../", &format!("{}/", workspace().display()))
+    let study = small_study()
         + "\n[[comparisons]]\nclaim = \"align earns more than the pusher\"\nmeasure = \"behaviors.align.average_reward\"\n\
            b_measure = \"behaviors.pusher.average_reward\"\na = \"six\"\nb = \"three\"\nexpect = \"a_better\"\n";
     let path = directory.join("missing.toml");

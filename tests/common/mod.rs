@@ -9,6 +9,14 @@ pub fn workspace() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The small test study (`tests/studies/small.toml`) with its paths made absolute, so that a
+/// copy anywhere names the shipped files.
+pub fn small_study() -> String {
+    std::fs::read_to_string(workspace().join("tests/studies/small.toml"))
+        .unwrap()
+        .replace("../../", &format!("{}/", workspace().display()))
+}
+
 /// Runs the binary from the workspace root.
 pub fn subsume(arguments: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_subsume"))
